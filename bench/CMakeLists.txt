@@ -1,0 +1,15 @@
+find_package(benchmark REQUIRED)
+# Every bench/*_bench.cpp registers Google Benchmark fixtures. They are compiled once into an
+# OBJECT library linked both into tendril_bench and into the tendril command (`tendril bench`).
+file(GLOB TENDRIL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+add_library(tendril_benchmarks OBJECT ${TENDRIL_BENCH_SOURCES} bench_support.cpp)
+target_link_libraries(tendril_benchmarks PUBLIC benchmark::benchmark tendril::alloc_counter)
+foreach(layer kinematics statics sim control sensing app)
+  if(TARGET tendril::${layer})
+    target_link_libraries(tendril_benchmarks PUBLIC tendril::${layer})
+  endif()
+endforeach()
+target_include_directories(tendril_benchmarks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+tendril_warnings(tendril_benchmarks)
+add_executable(tendril_bench bench_main.cpp)
+target_link_libraries(tendril_bench PRIVATE tendril_benchmarks)

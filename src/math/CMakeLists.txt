@@ -1,0 +1,1 @@
+tendril_layer(math SOURCES so3.cpp DEPS Eigen3::Eigen)

@@ -1,0 +1,1 @@
+tendril_layer(model SOURCES robot.cpp DEPS tendril::math)
