@@ -1,1 +1,1 @@
-tendril_layer(kinematics SOURCES segment.cpp constrained.cpp chain.cpp DEPS tendril::model)
+tendril_layer(kinematics SOURCES segment.cpp constrained.cpp chain.cpp from_pose.cpp DEPS tendril::model)
