@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The whole test suite, as CI runs it (.ci/run): installs what is missing, then
+#   1. Release build (tests and benchmarks) in build/, every CTest test (all labels);
+#   2. address + undefined-behaviour sanitizer build in build/sanitize, the unit and CLI tests;
+#   3. install to build/install and build and run examples/consumer against the installed
+#      package (find_package(tendril)).
+# Exits non-zero on the first failure. TENDRIL_JOBS sets the parallelism (default: all cores).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+root=$PWD
+jobs=${TENDRIL_JOBS:-$(nproc)}
+start=$SECONDS
+
+stage() {
+  echo
+  echo "==== $* ($((SECONDS - start)) s)"
+}
+
+stage "setup"
+bash scripts/setup.sh
+
+launcher=()
+if command -v ccache >/dev/null 2>&1; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+
+stage "release build"
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTENDRIL_BUILD_TESTS=ON \
+  -DTENDRIL_BUILD_BENCHMARKS=ON -DTENDRIL_SANITIZE=OFF "${launcher[@]}"
+cmake --build build --parallel "$jobs"
+
+stage "release tests"
+ctest --test-dir build --output-on-failure --no-tests=error --parallel "$jobs"
+
+stage "sanitizer build (address, undefined)"
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release -DTENDRIL_SANITIZE=ON \
+  -DTENDRIL_BUILD_TESTS=ON -DTENDRIL_BUILD_BENCHMARKS=OFF "${launcher[@]}"
+cmake --build build/sanitize --parallel "$jobs"
+
+stage "sanitizer tests (unit, cli)"
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:check_initialization_order=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+ctest --test-dir build/sanitize --output-on-failure --no-tests=error --parallel "$jobs" \
+  -L '^(unit|cli)$'
+
+stage "install and consumer project"
+rm -rf build/install build/consumer
+cmake --install build --prefix "$root/build/install" >/dev/null
+cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_PREFIX_PATH="$root/build/install"
+cmake --build build/consumer --parallel "$jobs"
+build/consumer/tendril_consumer
+
+stage "all stages passed"
