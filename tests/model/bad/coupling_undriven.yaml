@@ -1,0 +1,13 @@
+name: bad
+units: mm
+angles: deg
+stages:
+  - type: segment
+    name: seg1
+    length: 50
+    pitch_radius: 3
+    backbones: 4
+    disks: 8
+    primary: {od: 0.889, id: 0.762}
+    secondary: {od: 0.889, id: 0.762}
+    actuators: [[1, 3], [2]]

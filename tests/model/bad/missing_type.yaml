@@ -1,0 +1,6 @@
+name: bad
+units: mm
+angles: deg
+stages:
+  - name: seg1
+    length: 50

@@ -1,0 +1,1 @@
+# a robot will be described here

@@ -1,0 +1,5 @@
+name: bad
+units: mm
+angles: deg
+stages:
+  - {type: tool_offset, name: tool, rotation: [[1, 0, 0], [0, 2, 0], [0, 0, 1]]}

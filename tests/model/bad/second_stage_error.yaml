@@ -1,0 +1,14 @@
+name: bad
+units: mm
+angles: deg
+stages:
+  - type: segment
+    name: seg1
+    length: 50
+    pitch_radius: 3
+    backbones: 3
+    disks: 8
+    primary: {od: 0.889, id: 0.762}
+    secondary: {od: 0.889, id: 0.762}
+  - {type: insertion, name: ins, limits: [0, 10]}
+  - {type: planar, name: parallel, x_limits: [0, 1], z_limits: [1, 0]}

@@ -1,0 +1,4 @@
+name: bad
+units: mm
+angles: deg
+stages: []

@@ -1,0 +1,5 @@
+name: bad
+units: mm
+angles: deg
+stages:
+  - {type: elbow, name: e1}

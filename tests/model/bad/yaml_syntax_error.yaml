@@ -1,0 +1,2 @@
+name: bad
+stages: [{type: segment, name: seg1

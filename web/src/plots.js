@@ -1,0 +1,132 @@
+// Interactive time-series plots (uPlot): one chart per plot of the report, cursors synced,
+// the replay time as a line, events as dashed lines, click to move the replay.
+
+import uPlot from 'uplot';
+import { el, fmt } from './util.js';
+
+const AXIS = {
+  stroke: '#3e4c59',
+  grid: { stroke: '#e4e7eb', width: 1 },
+  ticks: { stroke: '#cbd2d9', width: 1 },
+  font: '12px system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif',
+  labelFont: '12px system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif',
+};
+
+function axis_label(plot) {
+  const units = [...new Set(plot.series.map((s) => s.unit).filter((u) => u))];
+  const unit = units.length ? ` [${units.join(', ')}]` : '';
+  return `${plot.y_label || ''}${unit}`.trim();
+}
+
+// Draws the events as dashed lines with their labels, under the cursor.
+function events_hook(events) {
+  return (u) => {
+    const { ctx } = u;
+    const { top, height, left, width } = u.bbox;
+    const dpr = devicePixelRatio || 1;
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(left, top, width, height);
+    ctx.clip();
+    ctx.strokeStyle = '#9aa5b1';
+    ctx.fillStyle = '#616e7c';
+    ctx.lineWidth = dpr;
+    ctx.setLineDash([4 * dpr, 3 * dpr]);
+    ctx.font = `${11 * dpr}px system-ui, sans-serif`;
+    let row = 0, last_end = -Infinity;
+    for (const e of events) {
+      const x = Math.round(u.valToPos(e.t, 'x', true));
+      if (x < left || x > left + width) continue;
+      ctx.beginPath();
+      ctx.moveTo(x, top);
+      ctx.lineTo(x, top + height);
+      ctx.stroke();
+      const w = ctx.measureText(e.label).width;
+      row = x < last_end + 6 * dpr ? (row + 1) % 3 : 0;
+      const flip = x + 4 * dpr + w > left + width;
+      ctx.textAlign = flip ? 'right' : 'left';
+      ctx.fillText(e.label, flip ? x - 4 * dpr : x + 4 * dpr, top + (12 + 13 * row) * dpr);
+      last_end = Math.max(last_end, flip ? x : x + 4 * dpr + w);
+    }
+    ctx.restore();
+  };
+}
+
+function make_chart(plot, data, store, card) {
+  const holder = el('div', { class: 'chart' });
+  card.append(holder);
+  if (!plot.time.length || !plot.series.length) {
+    holder.append(el('p', { class: 'empty' }, 'No samples.'));
+    return null;
+  }
+  const opts = {
+    width: Math.max(holder.clientWidth, 300),
+    height: 250,
+    pxAlign: 0,
+    scales: { x: { time: false } },
+    series: [
+      { label: 'time', value: (u, v) => (v === null || v === undefined ? '\u2013' : `${v.toFixed(3)} s`) },
+      ...plot.series.map((s) => ({
+        label: s.name,
+        stroke: s.colour,
+        width: 1.6,
+        spanGaps: false,
+        points: { show: false },
+        value: (u, v) => fmt(v, s.unit),
+      })),
+    ],
+    axes: [
+      { ...AXIS, label: 'time [s]', labelSize: 22 },
+      { ...AXIS, label: axis_label(plot), labelSize: 22, size: 64 },
+    ],
+    cursor: { sync: { key: 'tendril-time' }, drag: { x: true, y: false } },
+    legend: { live: true },
+    hooks: { draw: [events_hook(data.events)] },
+  };
+  const columns = [plot.time, ...plot.series.map((s) => s.values)];
+  const u = new uPlot(opts, columns, holder);
+
+  // The replay time as a line in the overlay (no redraw of the curves needed).
+  const marker = el('div', { class: 'time-marker' });
+  u.over.append(marker);
+  const place = () => {
+    const x = u.valToPos(store.t, 'x');
+    const w = u.over.clientWidth;
+    marker.style.display = x >= 0 && x <= w ? 'block' : 'none';
+    marker.style.left = `${x}px`;
+  };
+  store.on(place);
+  u.hooks.setScale = [place];
+  u.hooks.setSize = [place];
+  place();
+
+  // A click (not a drag-zoom) moves the replay to that time.
+  let down = null;
+  u.over.addEventListener('mousedown', (ev) => { down = [ev.clientX, ev.clientY]; });
+  u.over.addEventListener('click', (ev) => {
+    if (down && Math.hypot(ev.clientX - down[0], ev.clientY - down[1]) > 3) return;
+    const rect = u.over.getBoundingClientRect();
+    store.pause();
+    store.seek(u.posToVal(ev.clientX - rect.left, 'x'));
+  });
+
+  new ResizeObserver(() => {
+    const w = Math.max(holder.clientWidth, 300);
+    if (Math.abs(w - u.width) > 1) u.setSize({ width: w, height: 250 });
+  }).observe(holder);
+  return u;
+}
+
+/// One card per plot in container; returns [{plot, chart}].
+export function create_plots(container, data, store) {
+  if (!data.plots.length) {
+    container.append(el('p', { class: 'empty' }, 'This run recorded no signals.'));
+    return [];
+  }
+  return data.plots.map((plot) => {
+    const card = el('figure', { class: 'plot', 'data-plot': plot.id },
+      el('figcaption', {}, plot.title));
+    container.append(card);
+    return { plot, chart: make_chart(plot, data, store, card) };
+  });
+}
