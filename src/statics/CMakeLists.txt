@@ -1,0 +1,2 @@
+tendril_layer(statics SOURCES energy.cpp actuation.cpp wrench.cpp uncertainty_table.cpp
+  DEPS tendril::kinematics)

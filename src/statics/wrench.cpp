@@ -1,0 +1,164 @@
+#include "tendril/statics/wrench.hpp"
+
+#include <cmath>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "tendril/model/error.hpp"
+
+namespace tendril::statics {
+
+using model::Robot;
+
+bool WrenchEstimateOptions::is_valid(std::string* why) const {
+  if (!(length_scale >= 0.0) || !std::isfinite(length_scale)) {
+    if (why != nullptr) *why = "length_scale: must be a finite number >= 0 (0: the segment lengths)";
+    return false;
+  }
+  if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0)) {
+    if (why != nullptr) *why = "rank_tolerance: must be in (0, 1)";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+using SmallMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, 6, 6>;
+using SmallVec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, 6, 1>;
+
+bool in_span_complement(const Mat6& basis, int first, int count, int axis) {
+  // Axis e_axis has no component along columns [first, first + count) of an orthonormal basis.
+  double s = 0.0;
+  for (int c = first; c < first + count; ++c) s += basis(axis, c) * basis(axis, c);
+  return s < 1e-12;
+}
+
+}  // namespace
+
+const WrenchEstimate& estimate_wrench(const Robot& robot, StaticsWorkspace& sws,
+                                      const Eigen::Ref<const VecX>& psi,
+                                      const Eigen::Ref<const VecX>& tau_sensed,
+                                      const Eigen::Ref<const VecX>& lambda, const ContactPrior& prior,
+                                      const WrenchEstimateOptions& options) {
+  check_workspace(robot, sws);
+  assert(psi.size() == robot.num_psi());
+  std::string why;
+  if (!options.is_valid(&why)) throw InputError("wrench estimate options: " + why);
+  if (tau_sensed.size() != robot.num_q()) {
+    throw InputError("tau_sensed: expected " + std::to_string(robot.num_q()) +
+                     " actuation forces, got " + std::to_string(tau_sensed.size()));
+  }
+  if (lambda.size() != 0 && lambda.size() != robot.num_q()) {
+    throw InputError("lambda: expected " + std::to_string(robot.num_q()) +
+                     " force deviations or none, got " + std::to_string(lambda.size()));
+  }
+  const int s = 2 * static_cast<int>(sws.segments.size());
+  if (s > kMaxSensedCoordinates) {
+    throw InputError("wrench estimation: robot '" + robot.name() + "' has more than " +
+                     std::to_string(kMaxSensedCoordinates / 2) + " segments");
+  }
+  WrenchEstimate& out = sws.wrench;
+  double l_c = options.length_scale;
+  if (l_c == 0.0) {
+    for (const SegmentEnergyModel& seg : sws.segments) l_c += seg.length;
+  }
+  out.length_scale = l_c;
+
+  energy_gradient_hessian(robot, sws, psi);
+  kinematics::forward_kinematics(robot, sws.kin, psi);
+  kinematics::task_jacobian(robot, sws.kin);
+  kinematics::joint_jacobian(robot, sws.kin, psi);
+
+  // Generalised force on the segment coordinates (V.15 first term, V.30):
+  // f = grad U - J_joint^T (tau_sensed - lambda), seen through J~_task^T w = f.
+  sws.scratch_m = tau_sensed;
+  if (lambda.size() != 0) sws.scratch_m -= lambda;
+  sws.A_sensed.resize(6, s);
+  sws.f_sensed.resize(s);
+  for (int k = 0; k < static_cast<int>(sws.segments.size()); ++k) {
+    const int it = sws.segments[static_cast<size_t>(k)].theta_index;
+    for (int c = 0; c < 2; ++c) {
+      const int j = it + c;
+      sws.f_sensed[2 * k + c] = sws.grad_U[j] - sws.kin.J_joint.col(j).dot(sws.scratch_m);
+      sws.A_sensed.block<3, 1>(0, 2 * k + c) = sws.kin.J_task.block<3, 1>(0, j);
+      // Scaled coordinates w~ = [f; m / l_c]: J^T w = (T^-1 J)^T w~, T^-1 = diag(1, 1, 1, l_c...).
+      sws.A_sensed.block<3, 1>(3, 2 * k + c) = l_c * sws.kin.J_task.block<3, 1>(3, j);
+    }
+  }
+
+  // Sensed directions: left singular vectors of J~ (6 x s) with significant singular values.
+  sws.svd.compute(sws.A_sensed, Eigen::ComputeFullU | Eigen::ComputeThinV);
+  out.singular_values.setZero();
+  const auto& sv = sws.svd.singularValues();
+  const int kmax = static_cast<int>(sv.size());
+  for (int i = 0; i < kmax; ++i) out.singular_values[i] = sv[i];
+  const double smax = kmax > 0 ? sv[0] : 0.0;
+  int r = 0;
+  while (r < kmax && sv[r] > options.rank_tolerance * smax && sv[r] > 0.0) ++r;
+  out.sensed_rank = r;
+  out.directions = sws.svd.matrixU();
+  // Minimum-norm solution of J~^T w~ = f within the sensed directions: sum u_i (v_i^T f) / s_i.
+  Vec6 w_scaled = Vec6::Zero();
+  for (int i = 0; i < r; ++i) {
+    w_scaled += out.directions.col(i) * (sws.svd.matrixV().col(i).dot(sws.f_sensed) / sv[i]);
+  }
+  out.w_sensed = w_scaled;
+
+  // A priori contact (V.16-V.20): minimise (w - w_se)^T S (w - w_se) over the unsensed
+  // directions N: (N^T S N) z = N^T S (w_se - w_0), S in scaled coordinates.
+  const int k_free = 6 - r;
+  out.unresolved.setZero();
+  out.unresolved_count = 0;
+  if (prior.active && k_free > 0) {
+    const Vec3 m = prior.n_t.cross(prior.n_n);
+    Mat6 S = Mat6::Zero();
+    S.block<3, 3>(0, 0) = m * m.transpose();  // V.19: force off the contact plane
+    S.block<3, 3>(3, 3) = Mat3::Identity() * (l_c * l_c);  // no contact moment (scaled)
+    Vec6 w_se = Vec6::Zero();
+    w_se.head<3>() = prior.c_t * prior.n_t + prior.c_n * prior.n_n;  // V.20
+    const auto N = out.directions.rightCols(k_free);
+    SmallMat M = N.transpose() * S * N;
+    SmallVec rhs = N.transpose() * (S * (w_se - w_scaled));
+    Eigen::SelfAdjointEigenSolver<SmallMat> eig(M);
+    const auto& mu = eig.eigenvalues();
+    const double mu_max = std::max(mu.maxCoeff(), 1e-300);
+    const double s_scale = std::max(S.diagonal().maxCoeff(), 1e-300);
+    for (int i = 0; i < k_free; ++i) {
+      const Vec6 dir = N * eig.eigenvectors().col(i);
+      if (mu[i] > options.rank_tolerance * std::max(mu_max, s_scale)) {
+        w_scaled += dir * (eig.eigenvectors().col(i).dot(rhs) / mu[i]);
+      } else {
+        out.unresolved.col(out.unresolved_count++) = dir;
+      }
+    }
+  } else {
+    for (int i = 0; i < k_free; ++i) out.unresolved.col(out.unresolved_count++) = out.directions.col(r + i);
+  }
+  out.w = w_scaled;
+  out.w.tail<3>() *= l_c;  // back from scaled coordinates
+  out.w_sensed.tail<3>() *= l_c;
+  for (int a = 0; a < 6; ++a) {
+    out.axis_sensed[static_cast<size_t>(a)] = in_span_complement(out.directions, r, k_free, a);
+    out.axis_determined[static_cast<size_t>(a)] =
+        in_span_complement(out.unresolved, 0, out.unresolved_count, a);
+  }
+
+  // Pure tip force (point contact, no moment): force directions the load cells see.
+  const auto Af = sws.A_sensed.topRows<3>();
+  const Mat3 Gf = Af * Af.transpose();
+  Eigen::SelfAdjointEigenSolver<Mat3> eig3;
+  eig3.computeDirect(Gf);
+  const Vec3 lam = eig3.eigenvalues();  // ascending
+  const double lam_max = lam[2];
+  int rf = 0;
+  for (int i = 2; i >= 0; --i) {
+    if (lam[i] > options.rank_tolerance * options.rank_tolerance * lam_max && lam[i] > 0.0) ++rf;
+  }
+  out.force_sensed_rank = rf;
+  for (int i = 0; i < 3; ++i) out.force_directions.col(i) = eig3.eigenvectors().col(2 - i);
+  return out;
+}
+
+}  // namespace tendril::statics
