@@ -1,0 +1,146 @@
+#pragma once
+// Collision detection along a whole multi-segment robot (Bajo 2013, Ch. IV): the SMD detector
+// of every segment at once (smd.hpp), the JFD detector (jfd.hpp) as a second opinion, the
+// discrimination of contacts by detection order, contact location (contact_location.hpp) and
+// the reaction (reaction.hpp), with an event list. The runner calls update_tracker() at the
+// tracker rate and update_forces() at the load-cell rate; the offline analyser
+// (collision_log.hpp) calls the same functions on a recorded log.
+//
+// Detection order (multi-contact experiments of Ch. IV): a contact on segment k deflects the
+// proximal segments too, but later (their SMD rises through the compliance of the chain), so
+//   - a segment detected while no more distal segment had been detected (at least
+//     order_tie_s before it) has a contact of its own (SegmentRole::kContact);
+//   - a segment detected after a more distal one is deflected by that contact (kAffected).
+// A single distal contact is therefore "k contact, proximal affected"; proximal-first
+// multiple contacts are "all contact"; every segment in contact is the whole-arm constraint.
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "tendril/math/types.hpp"
+#include "tendril/model/robot.hpp"
+#include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/jfd.hpp"
+#include "tendril/sensing/reaction.hpp"
+#include "tendril/sensing/smd.hpp"
+
+namespace tendril::sensing {
+
+enum class DetectorCombination {
+  kSmd,     ///< screw motion deviation only
+  kJfd,     ///< joint force deviation only
+  kEither,  ///< whichever fires first
+  kBoth,    ///< both, within both_window_s of each other
+};
+
+/// "smd", "jfd", "either", "both".
+const char* combination_name(DetectorCombination c);
+
+enum class CollisionEventKind {
+  kSmdDetected,     ///< IV.17 met on a segment
+  kJfdDetected,     ///< JFD met on a segment
+  kCollision,       ///< the combined detector fired on a segment
+  kContact,         ///< the segment is classified as touching (role kContact)
+  kAffected,        ///< classified as deflected by a distal contact
+  kWholeArm,        ///< every segment in contact (segment = -1)
+  kContactLocated,  ///< Algorithm 5 finished; value = sigma [m]
+  kStop,            ///< the reaction stops the segment
+  kHoldAll,         ///< the reaction holds the whole robot (segment = -1)
+};
+
+/// "smd-detected", "jfd-detected", "collision", "contact", "affected", "whole-arm",
+/// "contact-located", "stop", "hold-all".
+const char* event_kind_name(CollisionEventKind kind);
+
+struct CollisionEvent {
+  double t = 0.0;     ///< [s]
+  int segment = -1;   ///< segment index (0-based, chain order), -1 for the whole robot
+  CollisionEventKind kind = CollisionEventKind::kCollision;
+  double value = 0.0; ///< sigma for kContactLocated, else the deviation that fired
+};
+
+struct CollisionOptions {
+  SmdOptions smd;
+  JfdOptions jfd;
+  ContactLocationOptions contact;
+  ReactionOptions reaction;
+  DetectorCombination combination = DetectorCombination::kSmd;
+  double both_window_s = 0.5;   ///< kBoth: the second detector within this of the first [s]
+  double order_tie_s = 0.016;   ///< detections closer than this count as simultaneous [s]
+  bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
+  int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
+  bool is_valid(std::string* why) const;
+};
+
+/// What the detector knows about one segment.
+struct SegmentCollision {
+  bool smd_detected = false, jfd_detected = false;
+  double smd_time = 0.0, jfd_time = 0.0;  ///< [s]
+  long smd_window_index = 0;              ///< SMD history sample that opened the window
+  bool collision = false;                 ///< the combined detector fired
+  double time = 0.0;                      ///< when [s]
+  SegmentRole role = SegmentRole::kFree;
+  bool located = false;                   ///< contact estimate available
+  double contact_theta = 0.0, contact_delta = 0.0;  ///< configuration at contact [rad]
+  ContactEstimate estimate;
+};
+
+class CollisionDetector {
+ public:
+  using Options = CollisionOptions;
+
+  /// Throws InputError when options are invalid or the robot has no segment or more than
+  /// kMaxReactionSegments.
+  CollisionDetector(const model::Robot& robot, const Options& options);
+
+  /// One tracker sample at t [s]: the commanded psi and psi_dot (n), and for every segment
+  /// (chain order) the measured poses of its base disk X_MB and end disk X_MG in the tracker
+  /// frame M. No allocation, except the one-off contact location (also allocation-free).
+  void update_tracker(double t, const Eigen::Ref<const VecX>& psi,
+                      const Eigen::Ref<const VecX>& psi_dot, std::span<const Pose> X_MB,
+                      std::span<const Pose> X_MG);
+
+  /// One load-cell sample (see JfdDetector::update). No allocation.
+  void update_forces(double t, const Eigen::Ref<const MatX>& J_joint,
+                     const Eigen::Ref<const VecX>& tau_lc, const Eigen::Ref<const VecX>& tau_model);
+
+  /// Runs contact location now on every kContact segment not yet located (end of a log).
+  void finish(double t);
+
+  void reset();
+  int num_segments() const { return static_cast<int>(smd_.size()); }
+  const SegmentSmd& smd(int k) const { return smd_[static_cast<size_t>(k)]; }
+  SegmentSmd& smd(int k) { return smd_[static_cast<size_t>(k)]; }
+  const JfdDetector& jfd() const { return jfd_; }
+  const std::vector<SegmentCollision>& segments() const { return segments_; }
+  const std::vector<CollisionEvent>& events() const { return events_; }
+  int dropped_events() const { return dropped_events_; }
+  bool whole_arm() const { return whole_arm_; }
+  /// The current reaction (plan_reaction of the roles).
+  const Reaction& reaction() const { return reaction_; }
+  const Options& options() const { return options_; }
+
+ private:
+  void push_event(double t, int segment, CollisionEventKind kind, double value);
+  void combine(int k, double t);
+  void try_locate(int k, double t, bool force);
+  void update_reaction(double t);
+
+  const model::Robot* robot_;
+  Options options_;
+  std::vector<SegmentSmd> smd_;
+  std::vector<double> length_;
+  std::vector<int> intervals_;
+  std::vector<int> psi_offset_;
+  JfdDetector jfd_;
+  std::vector<SegmentCollision> segments_;
+  std::vector<CollisionEvent> events_;
+  std::vector<ContactSample> window_;   // capacity kSmdHistory
+  std::vector<SegmentRole> roles_;
+  int dropped_events_ = 0;
+  bool whole_arm_ = false;
+  Reaction reaction_;
+};
+
+}  // namespace tendril::sensing

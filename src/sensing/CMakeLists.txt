@@ -1,0 +1,3 @@
+tendril_layer(sensing
+  SOURCES screw.cpp pose_rate.cpp smd.cpp jfd.cpp contact_location.cpp reaction.cpp collision.cpp
+  DEPS tendril::kinematics)

@@ -1,0 +1,236 @@
+#include "tendril/sensing/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tendril/model/error.hpp"
+
+namespace tendril::sensing {
+
+const char* combination_name(DetectorCombination c) {
+  switch (c) {
+    case DetectorCombination::kSmd: return "smd";
+    case DetectorCombination::kJfd: return "jfd";
+    case DetectorCombination::kEither: return "either";
+    case DetectorCombination::kBoth: return "both";
+  }
+  return "?";
+}
+
+const char* event_kind_name(CollisionEventKind kind) {
+  switch (kind) {
+    case CollisionEventKind::kSmdDetected: return "smd-detected";
+    case CollisionEventKind::kJfdDetected: return "jfd-detected";
+    case CollisionEventKind::kCollision: return "collision";
+    case CollisionEventKind::kContact: return "contact";
+    case CollisionEventKind::kAffected: return "affected";
+    case CollisionEventKind::kWholeArm: return "whole-arm";
+    case CollisionEventKind::kContactLocated: return "contact-located";
+    case CollisionEventKind::kStop: return "stop";
+    case CollisionEventKind::kHoldAll: return "hold-all";
+  }
+  return "?";
+}
+
+bool CollisionOptions::is_valid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!smd.is_valid(why)) return false;
+  if (!jfd.is_valid(why)) return false;
+  if (!contact.is_valid(why)) return false;
+  if (!(both_window_s >= 0.0) || !std::isfinite(both_window_s)) {
+    return fail("both_window_s: must be >= 0");
+  }
+  if (!(order_tie_s >= 0.0) || !std::isfinite(order_tie_s)) {
+    return fail("order_tie_s: must be >= 0");
+  }
+  if (max_events < 1) return fail("max_events: must be at least 1");
+  return true;
+}
+
+CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& options)
+    : robot_(&robot), options_(options), jfd_(robot, options.jfd) {
+  std::string why;
+  if (!options_.is_valid(&why)) throw InputError("collision: " + why);
+  const auto& segs = robot.segment_stages();
+  if (segs.empty()) throw InputError("collision: robot '" + robot.name() + "' has no segment");
+  if (segs.size() > static_cast<size_t>(kMaxReactionSegments)) {
+    throw InputError("collision: at most " + std::to_string(kMaxReactionSegments) +
+                     " segments are supported");
+  }
+  for (int s : segs) {
+    const model::Stage& st = robot.stage(s);
+    smd_.emplace_back(st.segment.length, options_.smd);
+    length_.push_back(st.segment.length);
+    const int n = options_.contact.intervals > 0 ? options_.contact.intervals
+                                                 : std::max(1, st.segment.disks - 1);
+    intervals_.push_back(std::min(n, kMaxContactDisks - 1));
+    psi_offset_.push_back(st.psi_offset);
+  }
+  segments_.resize(segs.size());
+  roles_.resize(segs.size(), SegmentRole::kFree);
+  events_.reserve(static_cast<size_t>(options_.max_events));
+  window_.reserve(kSmdHistory);
+  reaction_.num_segments = static_cast<int>(segs.size());
+}
+
+void CollisionDetector::reset() {
+  for (SegmentSmd& s : smd_) s.reset();
+  jfd_.reset();
+  for (SegmentCollision& s : segments_) s = SegmentCollision{};
+  std::fill(roles_.begin(), roles_.end(), SegmentRole::kFree);
+  events_.clear();
+  dropped_events_ = 0;
+  whole_arm_ = false;
+  reaction_ = Reaction{};
+  reaction_.num_segments = num_segments();
+}
+
+void CollisionDetector::push_event(double t, int segment, CollisionEventKind kind, double value) {
+  if (events_.size() >= static_cast<size_t>(options_.max_events)) {
+    ++dropped_events_;
+    return;
+  }
+  events_.push_back({t, segment, kind, value});  // within the reserved capacity
+}
+
+void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& psi,
+                                       const Eigen::Ref<const VecX>& psi_dot,
+                                       std::span<const Pose> X_MB, std::span<const Pose> X_MG) {
+  const auto n = static_cast<size_t>(num_segments());
+  if (X_MB.size() != n || X_MG.size() != n || psi.size() != robot_->num_psi() ||
+      psi_dot.size() != robot_->num_psi()) {
+    throw InputError("collision: update_tracker needs psi and psi_dot of size " +
+                     std::to_string(robot_->num_psi()) + " and one base and end pose per segment (" +
+                     std::to_string(n) + ")");
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const Pose X_BG = X_MB[k].inverse() * X_MG[k];  // IV.12-IV.13
+    const auto o = static_cast<Eigen::Index>(psi_offset_[k]);
+    const SmdSample& s = smd_[k].update(t, X_BG, psi[o], psi[o + 1], psi_dot[o], psi_dot[o + 1]);
+    const int ki = static_cast<int>(k);
+    if (s.detected_now) {
+      SegmentCollision& c = segments_[k];
+      c.smd_detected = true;
+      c.smd_time = t;
+      c.smd_window_index = smd_[k].state().window_start_index;
+      push_event(t, ki, CollisionEventKind::kSmdDetected, s.mu_b);
+      combine(ki, t);
+    }
+    if (segments_[k].role == SegmentRole::kContact && !segments_[k].located) try_locate(ki, t, false);
+  }
+}
+
+void CollisionDetector::update_forces(double t, const Eigen::Ref<const MatX>& J_joint,
+                                      const Eigen::Ref<const VecX>& tau_lc,
+                                      const Eigen::Ref<const VecX>& tau_model) {
+  if (!jfd_.update(t, J_joint, tau_lc, tau_model)) return;
+  for (int k = 0; k < num_segments(); ++k) {
+    const JfdSegment& j = jfd_.state().segments[static_cast<size_t>(k)];
+    SegmentCollision& c = segments_[static_cast<size_t>(k)];
+    if (j.detected && !c.jfd_detected) {
+      c.jfd_detected = true;
+      c.jfd_time = t;
+      push_event(t, k, CollisionEventKind::kJfdDetected, j.chi);
+      combine(k, t);
+    }
+  }
+}
+
+void CollisionDetector::combine(int k, double t) {
+  SegmentCollision& c = segments_[static_cast<size_t>(k)];
+  if (c.collision) return;
+  bool fire = false;
+  switch (options_.combination) {
+    case DetectorCombination::kSmd: fire = c.smd_detected; break;
+    case DetectorCombination::kJfd: fire = c.jfd_detected; break;
+    case DetectorCombination::kEither: fire = c.smd_detected || c.jfd_detected; break;
+    case DetectorCombination::kBoth:
+      fire = c.smd_detected && c.jfd_detected &&
+             std::abs(c.smd_time - c.jfd_time) <= options_.both_window_s;
+      break;
+  }
+  if (!fire) return;
+  c.collision = true;
+  c.time = t;
+  push_event(t, k, CollisionEventKind::kCollision, 0.0);
+  // Detection order: a more distal segment detected clearly earlier explains this one.
+  bool explained = false;
+  for (int j = k + 1; j < num_segments(); ++j) {
+    const SegmentCollision& d = segments_[static_cast<size_t>(j)];
+    if (d.collision && d.time < t - options_.order_tie_s) explained = true;
+  }
+  c.role = explained ? SegmentRole::kAffected : SegmentRole::kContact;
+  roles_[static_cast<size_t>(k)] = c.role;
+  push_event(t, k, explained ? CollisionEventKind::kAffected : CollisionEventKind::kContact, 0.0);
+  if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
+                                 [](SegmentRole r) { return r == SegmentRole::kContact; })) {
+    whole_arm_ = true;
+    push_event(t, -1, CollisionEventKind::kWholeArm, 0.0);
+  }
+  update_reaction(t);
+  if (c.role == SegmentRole::kContact) try_locate(k, t, false);
+}
+
+void CollisionDetector::update_reaction(double t) {
+  const Reaction next = plan_reaction(options_.reaction, roles_);
+  if (next == reaction_) return;
+  if (next.hold_all && !reaction_.hold_all) push_event(t, -1, CollisionEventKind::kHoldAll, 0.0);
+  if (!next.hold_all) {
+    for (int k = 0; k < next.num_segments; ++k) {
+      const auto i = static_cast<size_t>(k);
+      if (next.stop[i] && !reaction_.stop[i]) push_event(t, k, CollisionEventKind::kStop, 0.0);
+    }
+  }
+  reaction_ = next;
+}
+
+void CollisionDetector::try_locate(int k, double t, bool force) {
+  if (!options_.locate_contacts) return;
+  const auto ki = static_cast<size_t>(k);
+  SegmentCollision& c = segments_[ki];
+  const SegmentSmd& smd = smd_[ki];
+  const SmdState& s = smd.state();
+  if (s.samples == 0) return;
+  // The detection window's first sample: the SMD's when it fired, else the JFD's start time.
+  long start = c.smd_window_index;
+  if (!c.smd_detected) {
+    const double t0 = jfd_.state().segments[ki].window_start;
+    start = s.samples - 1;
+    while (start > 0 && start > s.samples - kSmdHistory + 1 && smd.history(start - 1).t >= t0) --start;
+  }
+  start = std::max(start, s.samples - kSmdHistory);
+  const long first = start + options_.contact.skip_samples;
+  const long needed = std::lround(options_.contact.window_s * options_.smd.filter.rate_hz);
+  const long available = s.samples - first;
+  const bool moving = smd.last().valid && smd.last().enabled;
+  if (!force && available < needed && (moving || available < options_.contact.min_samples)) return;
+  window_.clear();
+  for (long i = std::max(first, s.samples - kSmdHistory); i < s.samples && i < first + needed; ++i) {
+    const SmdHistorySample& h = smd.history(i);
+    if (!h.enabled) continue;
+    window_.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
+  }
+  if (static_cast<int>(window_.size()) < options_.contact.min_samples && !force) {
+    if (!moving) c.located = true;  // no usable motion left: give up (estimate stays invalid)
+    return;
+  }
+  const SmdHistorySample& h0 = smd.history(start);
+  c.contact_theta = h0.theta;
+  c.contact_delta = h0.delta;
+  estimate_contact_location(length_[ki], intervals_[ki], h0.theta, h0.delta, window_,
+                            options_.contact, c.estimate);
+  c.located = true;
+  if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
+}
+
+void CollisionDetector::finish(double t) {
+  for (int k = 0; k < num_segments(); ++k) {
+    const SegmentCollision& c = segments_[static_cast<size_t>(k)];
+    if (c.role == SegmentRole::kContact && !c.located) try_locate(k, t, true);
+  }
+}
+
+}  // namespace tendril::sensing
