@@ -352,6 +352,18 @@ stages:
   EXPECT_EQ(robot.q_names(), (std::vector<std::string>{"s.b2", "s.b3"}));
 }
 
+TEST(Files, TheExampleOfTheFormatDocumentLoads) {
+  const std::string doc = read_text(kSourceDir + "/docs/robots.md");
+  const size_t begin = doc.find("```yaml\n");
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const Robot robot = load_robot_yaml(doc.substr(begin + 8, end - begin - 8), "docs/robots.md");
+  EXPECT_EQ(robot.num_stages(), 5);
+  EXPECT_EQ(robot.num_psi(), 2 + 1 + 2 + 1);
+  EXPECT_EQ(robot.num_q(), 3 + 1 + 2 + 1);
+}
+
 TEST(Files, UnreadableFileNamesThePath) {
   const std::string path = kSourceDir + "/tests/model/no_such_robot.yaml";
   try {
