@@ -51,7 +51,8 @@ struct Field {
   int line = 1;
 };
 
-[[noreturn]] void fail(const FileContext& c, int line, const std::string& path, const std::string& rule) {
+[[noreturn]] void fail(const FileContext& c, int line, const std::string& path,
+                       const std::string& rule) {
   throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
 }
 
@@ -68,12 +69,16 @@ int line_of(const YAML::Node& n, int fallback) {
 
 std::string describe(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
     case YAML::NodeType::Scalar:
       return (n.Tag() == "!" ? "the string \"" : "'") + n.Scalar() + (n.Tag() == "!" ? "\"" : "'");
-    case YAML::NodeType::Undefined: break;
+    case YAML::NodeType::Undefined:
+      break;
   }
   return "nothing";
 }
@@ -84,14 +89,17 @@ std::string join(const std::vector<std::string>& items, const std::string& sep =
   return out;
 }
 
-std::string index_path(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string index_path(const std::string& path, size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
 
 /// The keys of a mapping, checked against the allowed ones (unknown and duplicate keys fail).
 class MapReader {
  public:
   MapReader(const FileContext& c, const Field& f, std::vector<std::string> allowed)
       : c_(c), f_(f), allowed_(std::move(allowed)) {
-    if (!f.node.IsMap()) fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
+    if (!f.node.IsMap())
+      fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
     for (auto it = f.node.begin(); it != f.node.end(); ++it) {
       const int key_line = line_of(it->first, f.line);
       if (!it->first.IsScalar()) fail(c, key_line, f.path, "keys must be plain names");
@@ -103,7 +111,8 @@ class MapReader {
         fail(c, key_line, path, "unknown key (allowed here: " + join(sorted) + ")");
       }
       if (fields_.count(key)) {
-        fail(c, key_line, path, "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
+        fail(c, key_line, path,
+             "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
       }
       fields_[key] = Field{it->second, path, line_of(it->second, key_line)};
     }
@@ -120,7 +129,8 @@ class MapReader {
   Field required(const std::string& key, const std::string& hint = "") const {
     const auto it = fields_.find(key);
     if (it == fields_.end()) {
-      fail(c_, f_.line, child_path(key), "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
+      fail(c_, f_.line, child_path(key),
+           "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
     }
     return it->second;
   }
@@ -133,7 +143,9 @@ class MapReader {
   const Field& field() const { return f_; }
 
  private:
-  std::string child_path(const std::string& key) const { return f_.path.empty() ? key : f_.path + "." + key; }
+  std::string child_path(const std::string& key) const {
+    return f_.path.empty() ? key : f_.path + "." + key;
+  }
 
   const FileContext& c_;
   Field f_;
@@ -144,7 +156,8 @@ class MapReader {
 // ---- scalars ----
 
 double read_number(const FileContext& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be a number (got " + describe(f.node) + ")");
+  if (!f.node.IsScalar() || f.node.Tag() == "!")
+    fail(c, f, "must be a number (got " + describe(f.node) + ")");
   double v = 0.0;
   try {
     v = f.node.as<double>();
@@ -158,7 +171,8 @@ double read_number(const FileContext& c, const Field& f) {
 enum class Sign { kAny, kPositive, kNonNegative };
 
 double check_sign(const FileContext& c, const Field& f, double v, Sign sign) {
-  if (sign == Sign::kPositive && !(v > 0.0)) fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
+  if (sign == Sign::kPositive && !(v > 0.0))
+    fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
   if (sign == Sign::kNonNegative && !(v >= 0.0)) {
     fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
   }
@@ -172,7 +186,8 @@ double read_length(const FileContext& c, const Field& f, Sign sign = Sign::kAny)
 
 /// An area in the file's unit squared, returned in m^2.
 double read_area(const FileContext& c, const Field& f) {
-  return check_sign(c, f, read_number(c, f), Sign::kPositive) / (c.length_divisor * c.length_divisor);
+  return check_sign(c, f, read_number(c, f), Sign::kPositive) /
+         (c.length_divisor * c.length_divisor);
 }
 
 /// An angle in the file's unit, returned in rad. x/180 * pi is exact for multiples of 90 deg.
@@ -188,12 +203,14 @@ double read_si(const FileContext& c, const Field& f, Sign sign) {
 
 int read_integer(const FileContext& c, const Field& f) {
   const double v = read_number(c, f);
-  if (v != std::floor(v) || std::abs(v) > 1e9) fail(c, f, "must be an integer (got " + f.node.Scalar() + ")");
+  if (v != std::floor(v) || std::abs(v) > 1e9)
+    fail(c, f, "must be an integer (got " + f.node.Scalar() + ")");
   return static_cast<int>(v);
 }
 
 bool read_bool(const FileContext& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be true or false (got " + describe(f.node) + ")");
+  if (!f.node.IsScalar() || f.node.Tag() == "!")
+    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
   try {
     return f.node.as<bool>();
   } catch (const YAML::Exception&) {
@@ -210,18 +227,23 @@ std::string read_string(const FileContext& c, const Field& f) {
 std::string read_name(const FileContext& c, const Field& f) {
   const std::string s = read_string(c, f);
   const auto ok_char = [](char ch) {
-    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-';
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+           ch == '_' || ch == '-';
   };
-  const bool ok = !s.empty() && !(s[0] >= '0' && s[0] <= '9') && s[0] != '-' && std::all_of(s.begin(), s.end(), ok_char);
+  const bool ok = !s.empty() && !(s[0] >= '0' && s[0] <= '9') && s[0] != '-' &&
+                  std::all_of(s.begin(), s.end(), ok_char);
   if (!ok) {
-    fail(c, f, "must be a name of letters, digits, '_' and '-' that starts with a letter or '_' (got '" + s + "')");
+    fail(c, f,
+         "must be a name of letters, digits, '_' and '-' that starts with a letter or '_' (got '" +
+             s + "')");
   }
   return s;
 }
 
 // ---- lists ----
 
-std::vector<Field> read_list(const FileContext& c, const Field& f, const std::string& what, size_t exact = 0) {
+std::vector<Field> read_list(const FileContext& c, const Field& f, const std::string& what,
+                             size_t exact = 0) {
   if (!f.node.IsSequence()) fail(c, f, "must be " + what + " (got " + describe(f.node) + ")");
   if (exact != 0 && f.node.size() != exact) {
     fail(c, f, "must be " + what + " (got " + std::to_string(f.node.size()) + " items)");
@@ -245,7 +267,9 @@ std::pair<double, double> read_limits(const FileContext& c, const Field& f, Read
   const double lo = read(items[0]);
   const double hi = read(items[1]);
   if (!(lo < hi)) {
-    fail(c, f, "min must be below max (got [" + items[0].node.Scalar() + ", " + items[1].node.Scalar() + "])");
+    fail(c, f,
+         "min must be below max (got [" + items[0].node.Scalar() + ", " + items[1].node.Scalar() +
+             "])");
   }
   return {lo, hi};
 }
@@ -267,7 +291,8 @@ std::string fmt(double v) {
 
 // ---- poses ----
 
-/// position + (rpy | rotation). rpy = [roll, pitch, yaw]: R = Rot(yaw, z) Rot(pitch, y) Rot(roll, x).
+/// position + (rpy | rotation). rpy = [roll, pitch, yaw]: R = Rot(yaw, z) Rot(pitch, y) Rot(roll,
+/// x).
 Pose read_pose_fields(const FileContext& c, const MapReader& m) {
   Pose X;
   if (const auto p = m.optional("position")) X.p = read_position(c, *p);
@@ -276,10 +301,12 @@ Pose read_pose_fields(const FileContext& c, const MapReader& m) {
   if (rpy && rot) fail(c, *rot, "give either rpy or rotation, not both");
   if (rpy) {
     const std::vector<Field> a = read_list(c, *rpy, "a list of 3 angles [roll, pitch, yaw]", 3);
-    X.R = math::rot_z(read_angle(c, a[2])) * math::rot_y(read_angle(c, a[1])) * math::rot_x(read_angle(c, a[0]));
+    X.R = math::rot_z(read_angle(c, a[2])) * math::rot_y(read_angle(c, a[1])) *
+          math::rot_x(read_angle(c, a[0]));
   }
   if (rot) {
-    const std::vector<Field> rows = read_list(c, *rot, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
+    const std::vector<Field> rows =
+        read_list(c, *rot, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
     Mat3 R;
     for (int i = 0; i < 3; ++i) {
       const std::vector<Field> row =
@@ -288,9 +315,12 @@ Pose read_pose_fields(const FileContext& c, const MapReader& m) {
     }
     const double err = (R.transpose() * R - Mat3::Identity()).norm();
     if (!(err < kRotationTolerance)) {
-      fail(c, *rot, "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " + fmt(kRotationTolerance) + ")");
+      fail(c, *rot,
+           "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " +
+               fmt(kRotationTolerance) + ")");
     }
-    if (!(R.determinant() > 0.0)) fail(c, *rot, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
+    if (!(R.determinant() > 0.0))
+      fail(c, *rot, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
     X.R = math::orthonormalize(R);
   }
   return X;
@@ -306,8 +336,9 @@ Tube read_tube(const FileContext& c, const Field& f) {
   if (const auto id = m.optional("id")) {
     t.id = read_length(c, *id, Sign::kNonNegative);
     if (!(t.id < t.od)) {
-      fail(c, *id, "inner diameter must be below the outer diameter (got id " + id->node.Scalar() + ", od " +
-                       od.node.Scalar() + ")");
+      fail(c, *id,
+           "inner diameter must be below the outer diameter (got id " + id->node.Scalar() +
+               ", od " + od.node.Scalar() + ")");
     }
   }
   if (const auto E = m.optional("E")) t.E = read_si(c, *E, Sign::kPositive);
@@ -316,7 +347,8 @@ Tube read_tube(const FileContext& c, const Field& f) {
 }
 
 ActuationLine read_line(const FileContext& c, const Field& f) {
-  const MapReader m(c, f, {"length", "E", "od", "id", "area", "mu", "wrap_angle", "backlash", "preload"});
+  const MapReader m(c, f,
+                    {"length", "E", "od", "id", "area", "mu", "wrap_angle", "backlash", "preload"});
   ActuationLine l;
   if (const auto x = m.optional("length")) l.length = read_length(c, *x, Sign::kPositive);
   if (const auto x = m.optional("E")) l.E = read_si(c, *x, Sign::kPositive);
@@ -332,8 +364,9 @@ ActuationLine read_line(const FileContext& c, const Field& f) {
     if (id) {
       t.id = read_length(c, *id, Sign::kNonNegative);
       if (!(t.id < t.od)) {
-        fail(c, *id, "inner diameter must be below the outer diameter (got id " + id->node.Scalar() + ", od " +
-                         od->node.Scalar() + ")");
+        fail(c, *id,
+             "inner diameter must be below the outer diameter (got id " + id->node.Scalar() +
+                 ", od " + od->node.Scalar() + ")");
       }
     }
     l.area = t.area();
@@ -352,22 +385,28 @@ void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
   s.length = read_length(c, m.required("length"), Sign::kPositive);
   const Field disks = m.required("disks");
   s.disks = read_integer(c, disks);
-  if (s.disks < 2) fail(c, disks, "must be at least 2: the base disk and the end disk (got " + disks.node.Scalar() + ")");
+  if (s.disks < 2)
+    fail(c, disks,
+         "must be at least 2: the base disk and the end disk (got " + disks.node.Scalar() + ")");
   if (const auto t = m.optional("disk_thickness")) {
     s.disk_thickness = read_length(c, *t, Sign::kNonNegative);
     if (!(s.disks * s.disk_thickness < s.length)) {
-      fail(c, *t, "the disks (" + std::to_string(s.disks) + " x " + t->node.Scalar() +
-                      ") must be shorter than the segment length");
+      fail(c, *t,
+           "the disks (" + std::to_string(s.disks) + " x " + t->node.Scalar() +
+               ") must be shorter than the segment length");
     }
   }
   if (const auto p = m.optional("passive")) s.passive = read_bool(c, *p);
-  if (const auto lim = m.optional("theta_limits")) std::tie(s.theta_min, s.theta_max) = read_angle_limits(c, *lim);
+  if (const auto lim = m.optional("theta_limits"))
+    std::tie(s.theta_min, s.theta_max) = read_angle_limits(c, *lim);
   s.primary = read_tube(c, m.required("primary"));
-  if (const auto r = m.optional("pitch_radius")) s.pitch_radius = read_length(c, *r, Sign::kPositive);
+  if (const auto r = m.optional("pitch_radius"))
+    s.pitch_radius = read_length(c, *r, Sign::kPositive);
 
   if (s.passive) {
     const std::string rule = "a passive segment has no backbones or actuators of its own";
-    for (const char* key : {"backbones", "backbone_offset", "backbone_angles", "secondary", "actuators", "line"}) {
+    for (const char* key :
+         {"backbones", "backbone_offset", "backbone_angles", "secondary", "actuators", "line"}) {
       m.forbid(key, rule);
     }
     return;
@@ -376,27 +415,34 @@ void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
   const Field radius = m.required("pitch_radius");
   const auto count = m.optional("backbones");
   const auto angles = m.optional("backbone_angles");
-  if (count && angles) fail(c, *angles, "give either backbones (a count) or backbone_angles, not both");
+  if (count && angles)
+    fail(c, *angles, "give either backbones (a count) or backbone_angles, not both");
   if (!count && !angles) m.required("backbones", "or give backbone_angles");
   if (angles) {
-    m.forbid("backbone_offset", "applies only with backbones (a count); give the angles themselves instead");
+    m.forbid("backbone_offset",
+             "applies only with backbones (a count); give the angles themselves instead");
     const std::vector<Field> items = read_list(c, *angles, "a list of angles");
     for (const Field& a : items) s.backbone_angles.push_back(read_angle(c, a));
     if (s.backbone_angles.size() < 3) {
-      fail(c, *angles, "an active segment needs at least 3 secondary backbones (got " +
-                           std::to_string(s.backbone_angles.size()) + ")");
+      fail(c, *angles,
+           "an active segment needs at least 3 secondary backbones (got " +
+               std::to_string(s.backbone_angles.size()) + ")");
     }
     for (size_t i = 0; i < items.size(); ++i) {
       for (size_t j = 0; j < i; ++j) {
         if (angle_gap(s.backbone_angles[i], s.backbone_angles[j]) < kSameAngleTolerance) {
-          fail(c, items[i], "backbones " + std::to_string(j + 1) + " and " + std::to_string(i + 1) +
-                                " are at the same angle");
+          fail(c, items[i],
+               "backbones " + std::to_string(j + 1) + " and " + std::to_string(i + 1) +
+                   " are at the same angle");
         }
       }
     }
   } else {
     const int n = read_integer(c, *count);
-    if (n < 3) fail(c, *count, "an active segment needs at least 3 secondary backbones (got " + std::to_string(n) + ")");
+    if (n < 3)
+      fail(
+          c, *count,
+          "an active segment needs at least 3 secondary backbones (got " + std::to_string(n) + ")");
     if (n > 64) fail(c, *count, "at most 64 secondary backbones (got " + std::to_string(n) + ")");
     double offset = 0.0;
     if (const auto o = m.optional("backbone_offset")) offset = read_angle(c, *o);
@@ -406,36 +452,44 @@ void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
   s.secondary = read_tube(c, m.required("secondary"));
   const double clearance = 0.5 * (s.primary.od + s.secondary.od);
   if (!(s.pitch_radius > clearance)) {
-    fail(c, radius, "must exceed (primary.od + secondary.od) / 2 = " + fmt(clearance * c.length_divisor) +
-                        " so the secondary backbones clear the primary backbone (got " + radius.node.Scalar() + ")");
+    fail(c, radius,
+         "must exceed (primary.od + secondary.od) / 2 = " + fmt(clearance * c.length_divisor) +
+             " so the secondary backbones clear the primary backbone (got " + radius.node.Scalar() +
+             ")");
   }
 
   if (const auto acts = m.optional("actuators")) {
-    const std::vector<Field> groups = read_list(c, *acts, "a list of backbone groups, e.g. [[1, 3], [2, 4]]");
+    const std::vector<Field> groups =
+        read_list(c, *acts, "a list of backbone groups, e.g. [[1, 3], [2, 4]]");
     std::vector<int> owner(static_cast<size_t>(nb), -1);
     for (size_t g = 0; g < groups.size(); ++g) {
-      const std::vector<Field> items = read_list(c, groups[g], "a list of 1-based backbone numbers, e.g. [1, 3]");
+      const std::vector<Field> items =
+          read_list(c, groups[g], "a list of 1-based backbone numbers, e.g. [1, 3]");
       if (items.empty()) fail(c, groups[g], "an actuator needs at least one backbone");
       std::vector<int> group;
       for (const Field& item : items) {
         const int b = read_integer(c, item);
         if (b < 1 || b > nb) {
-          fail(c, item, "backbone " + std::to_string(b) + " does not exist (the segment has backbones 1 to " +
-                            std::to_string(nb) + ")");
+          fail(c, item,
+               "backbone " + std::to_string(b) +
+                   " does not exist (the segment has backbones 1 to " + std::to_string(nb) + ")");
         }
         int& o = owner[static_cast<size_t>(b - 1)];
         if (o >= 0) {
-          fail(c, item, "backbone " + std::to_string(b) + " is driven twice (it is already in " +
-                            index_path(acts->path, static_cast<size_t>(o)) + ")");
+          fail(c, item,
+               "backbone " + std::to_string(b) + " is driven twice (it is already in " +
+                   index_path(acts->path, static_cast<size_t>(o)) + ")");
         }
         o = static_cast<int>(g);
         if (!group.empty()) {
           const double phi0 = s.backbone_angles[static_cast<size_t>(group.front())];
           const double phi = s.backbone_angles[static_cast<size_t>(b - 1)];
           if (std::abs(angle_gap(phi, phi0) - kPi) > kOppositeTolerance) {
-            fail(c, item, "backbone " + std::to_string(b) + " is not diametrically opposite backbone " +
-                              std::to_string(group.front() + 1) + " (" + fmt(angle_gap(phi, phi0) * 180.0 / kPi) +
-                              " deg apart): only opposite backbones can share an actuator");
+            fail(c, item,
+                 "backbone " + std::to_string(b) + " is not diametrically opposite backbone " +
+                     std::to_string(group.front() + 1) + " (" +
+                     fmt(angle_gap(phi, phi0) * 180.0 / kPi) +
+                     " deg apart): only opposite backbones can share an actuator");
           }
         }
         group.push_back(b - 1);
@@ -443,7 +497,8 @@ void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
       s.actuators.push_back(group);
     }
     for (int b = 0; b < nb; ++b) {
-      if (owner[static_cast<size_t>(b)] < 0) fail(c, *acts, "backbone " + std::to_string(b + 1) + " has no actuator");
+      if (owner[static_cast<size_t>(b)] < 0)
+        fail(c, *acts, "backbone " + std::to_string(b + 1) + " has no actuator");
     }
   }
   if (const auto l = m.optional("line")) s.line = read_line(c, *l);
@@ -472,16 +527,19 @@ void read_planar(const FileContext& c, const MapReader& m, Stage& st) {
 void read_wrist(const FileContext& c, const MapReader& m, Stage& st) {
   WristRollParams& w = st.wrist;
   w.radius = read_length(c, m.required("radius"), Sign::kPositive);
-  if (const auto lim = m.optional("limits")) std::tie(w.gamma_min, w.gamma_max) = read_angle_limits(c, *lim);
-  if (const auto r = m.optional("line_radius")) w.line_radius = read_length(c, *r, Sign::kNonNegative);
+  if (const auto lim = m.optional("limits"))
+    std::tie(w.gamma_min, w.gamma_max) = read_angle_limits(c, *lim);
+  if (const auto r = m.optional("line_radius"))
+    w.line_radius = read_length(c, *r, Sign::kNonNegative);
   if (const auto a = m.optional("line_angle")) w.line_angle = read_angle(c, *a);
 }
 
 const std::vector<std::pair<StageType, std::vector<std::string>>>& stage_keys() {
   static const std::vector<std::pair<StageType, std::vector<std::string>>> keys = {
       {StageType::kSegment,
-       {"type", "name", "length", "pitch_radius", "backbones", "backbone_offset", "backbone_angles", "disks",
-        "disk_thickness", "passive", "theta_limits", "primary", "secondary", "actuators", "line"}},
+       {"type", "name", "length", "pitch_radius", "backbones", "backbone_offset", "backbone_angles",
+        "disks", "disk_thickness", "passive", "theta_limits", "primary", "secondary", "actuators",
+        "line"}},
       {StageType::kInsertion, {"type", "name", "axis", "limits"}},
       {StageType::kPlanar, {"type", "name", "x_limits", "z_limits"}},
       {StageType::kWristRoll, {"type", "name", "radius", "limits", "line_radius", "line_angle"}},
@@ -491,8 +549,10 @@ const std::vector<std::pair<StageType, std::vector<std::string>>>& stage_keys() 
 }
 
 Stage read_stage(const FileContext& c, const Field& f) {
-  if (!f.node.IsMap()) fail(c, f, "must be a mapping with a type and a name (got " + describe(f.node) + ")");
-  const YAML::Node type_node = f.node["type"];
+  if (!f.node.IsMap())
+    fail(c, f, "must be a mapping with a type and a name (got " + describe(f.node) + ")");
+  const YAML::Node& map = f.node;  // const access: looking a key up must not insert it
+  const YAML::Node type_node = map["type"];
   if (!type_node.IsDefined()) fail(c, f.line, f.path + ".type", "required field is missing");
   const Field type_field{type_node, f.path + ".type", line_of(type_node, f.line)};
   const std::string type = read_string(c, type_field);
@@ -506,21 +566,33 @@ Stage read_stage(const FileContext& c, const Field& f) {
       allowed = &keys;
     }
   }
-  if (!allowed) fail(c, type_field, "unknown stage type '" + type + "' (allowed: " + join(type_names) + ")");
+  if (!allowed)
+    fail(c, type_field, "unknown stage type '" + type + "' (allowed: " + join(type_names) + ")");
   const MapReader m(c, f, *allowed);
   st.name = read_name(c, m.required("name"));
   switch (st.type) {
-    case StageType::kSegment: read_segment(c, m, st); break;
-    case StageType::kInsertion: read_insertion(c, m, st); break;
-    case StageType::kPlanar: read_planar(c, m, st); break;
-    case StageType::kWristRoll: read_wrist(c, m, st); break;
-    case StageType::kToolOffset: st.tool.X = read_pose_fields(c, m); break;
+    case StageType::kSegment:
+      read_segment(c, m, st);
+      break;
+    case StageType::kInsertion:
+      read_insertion(c, m, st);
+      break;
+    case StageType::kPlanar:
+      read_planar(c, m, st);
+      break;
+    case StageType::kWristRoll:
+      read_wrist(c, m, st);
+      break;
+    case StageType::kToolOffset:
+      st.tool.X = read_pose_fields(c, m);
+      break;
   }
   return st;
 }
 
 /// Robot's own checks name "stages[i]..." without a line; add the stage's line.
-[[noreturn]] void rethrow_with_line(const FileContext& c, const InputError& e, const std::vector<int>& stage_lines) {
+[[noreturn]] void rethrow_with_line(const FileContext& c, const InputError& e,
+                                    const std::vector<int>& stage_lines) {
   std::string msg = e.what();
   const std::string prefix = c.source + ": ";
   if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
@@ -535,7 +607,8 @@ Stage read_stage(const FileContext& c, const Field& f) {
 const std::map<std::string, std::string>& builtin_table() {
   static const std::map<std::string, std::string> table = [] {
     std::map<std::string, std::string> t;
-    for (int i = 0; i < detail::kNumBuiltinRobots; ++i) t[detail::kBuiltinRobotNames[i]] = detail::kBuiltinRobotYaml[i];
+    for (int i = 0; i < detail::kNumBuiltinRobots; ++i)
+      t[detail::kBuiltinRobotNames[i]] = detail::kBuiltinRobotYaml[i];
     return t;
   }();
   return table;
@@ -550,18 +623,22 @@ Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ": YAML error: " + std::string(e.what()));
   }
   if (!root.IsDefined() || root.IsNull()) {
-    throw InputError(source + ":1: empty robot description (expected a mapping with name and stages)");
+    throw InputError(source +
+                     ":1: empty robot description (expected a mapping with name and stages)");
   }
   if (!root.IsMap()) {
     throw InputError(source + ":" + std::to_string(line_of(root, 1)) +
-                     ": the robot description must be a mapping with name and stages (got " + describe(root) + ")");
+                     ": the robot description must be a mapping with name and stages (got " +
+                     describe(root) + ")");
   }
-  const MapReader top(c, Field{root, "", line_of(root, 1)}, {"name", "summary", "units", "angles", "base", "stages"});
+  const MapReader top(c, Field{root, "", line_of(root, 1)},
+                      {"name", "summary", "units", "angles", "base", "stages"});
   if (const auto u = top.optional("units")) {
     const std::string unit = read_string(c, *u);
     if (unit == "mm") {
@@ -583,7 +660,8 @@ Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
   d.source = source;
   d.name = read_name(c, top.required("name"));
   if (const auto s = top.optional("summary")) d.summary = read_string(c, *s);
-  if (const auto b = top.optional("base")) d.X_WB = read_pose_fields(c, MapReader(c, *b, {"position", "rpy", "rotation"}));
+  if (const auto b = top.optional("base"))
+    d.X_WB = read_pose_fields(c, MapReader(c, *b, {"position", "rpy", "rotation"}));
 
   const Field stages = top.required("stages");
   const std::vector<Field> items = read_list(c, stages, "a list of stages");
@@ -593,16 +671,18 @@ Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
   int rotating_stage = -1;  // a wrist roll or tool offset: no continuum segment may follow it
   for (size_t i = 0; i < items.size(); ++i) {
     Stage st = read_stage(c, items[i]);
-    const YAML::Node name_node = items[i].node["name"];
+    const YAML::Node& item = items[i].node;  // const access: lookups do not insert
+    const YAML::Node name_node = item["name"];
     const auto [it, fresh] = first_use.emplace(st.name, i);
     if (!fresh) {
       fail(c, line_of(name_node, items[i].line), items[i].path + ".name",
-           "duplicate stage name '" + st.name + "' (already the name of stages[" + std::to_string(it->second) + "])");
+           "duplicate stage name '" + st.name + "' (already the name of stages[" +
+               std::to_string(it->second) + "])");
     }
     if (st.type == StageType::kSegment && rotating_stage >= 0) {
-      fail(c, line_of(items[i].node["type"], items[i].line), items[i].path + ".type",
-           "a continuum segment cannot follow a wrist roll or tool offset (stages[" + std::to_string(rotating_stage) +
-               "])");
+      fail(c, line_of(item["type"], items[i].line), items[i].path + ".type",
+           "a continuum segment cannot follow a wrist roll or tool offset (stages[" +
+               std::to_string(rotating_stage) + "])");
     }
     if (st.type == StageType::kWristRoll || st.type == StageType::kToolOffset) {
       if (rotating_stage < 0) rotating_stage = static_cast<int>(i);
@@ -612,15 +692,14 @@ Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
   }
   try {
     return Robot(std::move(d));
-  } catch (const InputError& e) {
-    rethrow_with_line(c, e, stage_lines);
-  }
+  } catch (const InputError& e) { rethrow_with_line(c, e, stage_lines); }
 }
 
 Robot load_robot_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw InputError(path + ": cannot read the robot description file (" + std::strerror(errno) + ")");
+    throw InputError(path + ": cannot read the robot description file (" + std::strerror(errno) +
+                     ")");
   }
   std::ostringstream text;
   text << in.rdbuf();
@@ -638,19 +717,23 @@ const std::string& builtin_robot_yaml(const std::string& name) {
   const auto& table = builtin_table();
   const auto it = table.find(name);
   if (it == table.end()) {
-    throw InputError("unknown built-in robot '" + name + "' (known: " + join(builtin_robot_names()) + ")");
+    throw InputError("unknown built-in robot '" + name +
+                     "' (known: " + join(builtin_robot_names()) + ")");
   }
   return it->second;
 }
 
-Robot builtin_robot(const std::string& name) { return load_robot_yaml(builtin_robot_yaml(name), "preset:" + name); }
+Robot builtin_robot(const std::string& name) {
+  return load_robot_yaml(builtin_robot_yaml(name), "preset:" + name);
+}
 
 Robot resolve_robot(const std::string& name_or_path) {
   if (builtin_table().count(name_or_path)) return builtin_robot(name_or_path);
   std::ifstream probe(name_or_path);
   if (!probe) {
-    throw InputError("robot '" + name_or_path + "' is neither a built-in robot (" + join(builtin_robot_names()) +
-                     ") nor a readable file (" + std::strerror(errno) + ")");
+    throw InputError("robot '" + name_or_path + "' is neither a built-in robot (" +
+                     join(builtin_robot_names()) + ") nor a readable file (" +
+                     std::strerror(errno) + ")");
   }
   return load_robot_file(name_or_path);
 }

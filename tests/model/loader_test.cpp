@@ -31,9 +31,7 @@ std::string read_text(const std::string& path) {
 std::string load_error(const std::string& text, const std::string& source = "test.yaml") {
   try {
     load_robot_yaml(text, source);
-  } catch (const InputError& e) {
-    return e.what();
-  }
+  } catch (const InputError& e) { return e.what(); }
   return "";
 }
 
@@ -42,7 +40,8 @@ const Stage& stage_named(const Robot& robot, const std::string& name) {
 }
 
 TEST(Presets, AreTheFilesOfTheRobotsFolder) {
-  const std::vector<std::string> expected = {"bajo3seg", "irep", "probe1seg", "transnasal", "turbt"};
+  const std::vector<std::string> expected = {"bajo3seg", "irep", "probe1seg", "transnasal",
+                                             "turbt"};
   EXPECT_EQ(builtin_robot_names(), expected);
   std::vector<std::string> on_disk;
   for (const auto& entry : std::filesystem::directory_iterator(kSourceDir + "/robots")) {
@@ -51,7 +50,8 @@ TEST(Presets, AreTheFilesOfTheRobotsFolder) {
   std::sort(on_disk.begin(), on_disk.end());
   EXPECT_EQ(on_disk, expected);
   for (const std::string& name : expected) {
-    EXPECT_EQ(builtin_robot_yaml(name), read_text(kSourceDir + "/robots/" + name + ".yaml")) << name;
+    EXPECT_EQ(builtin_robot_yaml(name), read_text(kSourceDir + "/robots/" + name + ".yaml"))
+        << name;
   }
 }
 
@@ -95,7 +95,8 @@ TEST(Presets, Bajo3segHasTheCoordinatesOfInterfacesMd) {
     EXPECT_EQ(s.theta_max, kTheta0);
     ASSERT_EQ(s.backbone_angles.size(), 3u);
     for (int i = 0; i < 3; ++i) {
-      EXPECT_NEAR(s.backbone_angles[static_cast<size_t>(i)], (offset_deg[k] + 120.0 * i) * kPi / 180.0, 1e-15);
+      EXPECT_NEAR(s.backbone_angles[static_cast<size_t>(i)],
+                  (offset_deg[k] + 120.0 * i) * kPi / 180.0, 1e-15);
     }
   }
 }
@@ -113,7 +114,8 @@ TEST(Presets, IrepHasSevenConfigurationAndSevenJointCoordinates) {
   const WristRollParams& w = stage_named(robot, "wrist").wrist;
   EXPECT_NEAR(w.gamma_min, -kPi / 3.0, 4.5e-16);  // +-60 deg
   EXPECT_NEAR(w.gamma_max, kPi / 3.0, 4.5e-16);
-  EXPECT_NEAR(w.line_radius, std::sqrt(2.0) * stage_named(robot, "seg1").segment.pitch_radius, 1e-18);
+  EXPECT_NEAR(w.line_radius, std::sqrt(2.0) * stage_named(robot, "seg1").segment.pitch_radius,
+              1e-18);
   EXPECT_EQ(w.line_angle, -kPi / 4.0);
   EXPECT_EQ(robot.stages().back().type, StageType::kToolOffset);
 }
@@ -121,14 +123,16 @@ TEST(Presets, IrepHasSevenConfigurationAndSevenJointCoordinates) {
 TEST(Presets, ProbeTurbtAndTransnasalHaveTheReferenceCoordinateCounts) {
   const Robot probe = builtin_robot("probe1seg");
   EXPECT_EQ(probe.psi_names(), (std::vector<std::string>{"insertion", "seg1.theta", "seg1.delta"}));
-  EXPECT_EQ(probe.q_names(), (std::vector<std::string>{"insertion", "seg1.b1", "seg1.b2", "seg1.b3"}));
+  EXPECT_EQ(probe.q_names(),
+            (std::vector<std::string>{"insertion", "seg1.b1", "seg1.b2", "seg1.b3"}));
   const SegmentParams& s = stage_named(probe, "seg1").segment;
-  EXPECT_EQ(s.length, 0.0175);   // Table V.1
+  EXPECT_EQ(s.length, 0.0175);  // Table V.1
   EXPECT_EQ(s.pitch_radius, 0.0018);
   EXPECT_EQ(s.secondary.od, 0.0003);
   EXPECT_EQ(s.secondary.id, 0.0);
-  EXPECT_NEAR(s.secondary.second_moment(), 3.9761e-4 * 1e-12, 1e-4 * 1e-12);  // I [mm^4] of Table V.1
-  EXPECT_GT(s.line.length, 0.3);   // lines longer than 300 mm ...
+  EXPECT_NEAR(s.secondary.second_moment(), 3.9761e-4 * 1e-12,
+              1e-4 * 1e-12);          // I [mm^4] of Table V.1
+  EXPECT_GT(s.line.length, 0.3);      // lines longer than 300 mm ...
   EXPECT_GT(s.line.wrap_angle, 0.0);  // ... re-routed by a cone
   EXPECT_EQ(stage_named(probe, "probe").tool.X.p, Vec3(0, 0, 0.0135));
 
@@ -140,8 +144,9 @@ TEST(Presets, ProbeTurbtAndTransnasalHaveTheReferenceCoordinateCounts) {
   EXPECT_GT(std::hypot(p_tool.x(), p_tool.y()), 0.0);
 
   const Robot nasal = builtin_robot("transnasal");
-  EXPECT_EQ(nasal.psi_names(), (std::vector<std::string>{"stem.theta", "stem.delta", "insertion", "seg1.theta",
-                                                         "seg1.delta", "seg2.theta", "seg2.delta"}));
+  EXPECT_EQ(nasal.psi_names(),
+            (std::vector<std::string>{"stem.theta", "stem.delta", "insertion", "seg1.theta",
+                                      "seg1.delta", "seg2.theta", "seg2.delta"}));
   EXPECT_EQ(nasal.num_q(), 7);
   EXPECT_TRUE(stage_named(nasal, "stem").segment.passive);
   EXPECT_TRUE(stage_named(nasal, "stem").segment.backbone_angles.empty());
@@ -250,7 +255,8 @@ name: r
 angles: deg
 stages:
   - {type: wrist_roll, name: w, radius: 0.001, limits: [-60, 30]}
-)", "t.yaml");
+)",
+                                      "t.yaml");
   EXPECT_NEAR(robot.stage(0).wrist.gamma_min, -kPi / 3.0, 4.5e-16);
   EXPECT_NEAR(robot.stage(0).wrist.gamma_max, kPi / 6.0, 2.3e-16);
 }
@@ -270,7 +276,8 @@ stages:
   - {type: insertion, name: ins, limits: [0, 0.01]}
   - {type: wrist_roll, name: w, radius: 0.001}
   - {type: tool_offset, name: t}
-)", "t.yaml");
+)",
+                                      "t.yaml");
   EXPECT_TRUE(robot.summary().empty());
   EXPECT_EQ(robot.X_WB().p, Vec3::Zero());
   EXPECT_EQ(robot.X_WB().R, Mat3::Identity());
@@ -294,7 +301,8 @@ stages:
   EXPECT_EQ(s.line.wrap_angle, 0.0);
   EXPECT_EQ(s.line.backlash, 0.0);
   EXPECT_EQ(s.line.preload, 0.0);
-  EXPECT_EQ(robot.q_names(), (std::vector<std::string>{"s.b1", "s.b2", "s.b3", "ins", "w"}));  // one actuator per backbone
+  EXPECT_EQ(robot.q_names(), (std::vector<std::string>{"s.b1", "s.b2", "s.b3", "ins",
+                                                       "w"}));  // one actuator per backbone
   EXPECT_EQ(robot.stage(1).insertion.axis, Vec3::UnitZ());
   EXPECT_EQ(robot.stage(2).wrist.gamma_min, WristRollParams{}.gamma_min);  // -60 deg
   EXPECT_EQ(robot.stage(2).wrist.gamma_max, WristRollParams{}.gamma_max);
@@ -311,7 +319,8 @@ angles: deg
 base: {rpy: [90, 90, 0]}
 stages:
   - {type: tool_offset, name: t, rpy: [0, 0, 90]}
-)", "t.yaml");
+)",
+                                      "t.yaml");
   EXPECT_LT((robot.X_WB().R * Vec3::UnitY() - Vec3::UnitX()).norm(), 1e-15);
   EXPECT_LT((robot.X_WB().R * Vec3::UnitX() - (-Vec3::UnitZ())).norm(), 1e-15);
   EXPECT_LT((robot.stage(0).tool.X.R * Vec3::UnitX() - Vec3::UnitY()).norm(), 1e-15);
@@ -323,7 +332,8 @@ name: r
 base: {rotation: [[0.7071068, -0.7071068, 0], [0.7071068, 0.7071068, 0], [0, 0, 1]]}
 stages:
   - {type: insertion, name: ins, axis: [0, 0.7071068, 0.7071068], limits: [0, 0.01]}
-)", "t.yaml");
+)",
+                                      "t.yaml");
   const Mat3& R = robot.X_WB().R;
   EXPECT_LT((R.transpose() * R - Mat3::Identity()).norm(), 1e-14);
   EXPECT_NEAR(R(1, 0), std::sqrt(0.5), 1e-7);
@@ -345,7 +355,8 @@ stages:
     primary: {od: 0.5}
     secondary: {od: 0.4}
     actuators: [[2, 4], [3, 1]]
-)", "t.yaml");
+)",
+                                      "t.yaml");
   const SegmentParams& s = robot.stage(0).segment;
   EXPECT_EQ(s.backbone_angles[2], 190.0 / 180.0 * kPi);
   EXPECT_EQ(s.actuators, (std::vector<std::vector<int>>{{1, 3}, {2, 0}}));
@@ -370,7 +381,8 @@ TEST(Files, UnreadableFileNamesThePath) {
     load_robot_file(path);
     FAIL() << "loaded a file that does not exist";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(path + ": cannot read the robot description file"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(path + ": cannot read the robot description file"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -381,7 +393,8 @@ TEST(Files, UnknownPresetListsTheKnownOnes) {
     FAIL() << "found a preset that does not exist";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("'bajo4seg'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("bajo3seg, irep, probe1seg, transnasal, turbt"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("bajo3seg, irep, probe1seg, transnasal, turbt"),
+              std::string::npos)
         << e.what();
   }
 }
@@ -395,34 +408,37 @@ TEST(Files, ResolveTakesAPresetNameOrAPath) {
     FAIL() << "resolved a robot that does not exist";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("'nowhere/robot.yaml' is neither a built-in robot (bajo3seg"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'nowhere/robot.yaml' is neither a built-in robot (bajo3seg"),
+              std::string::npos)
+        << msg;
   }
 }
 
 // Each bad file and a fragment of its message: "<file>:<line>: <field>: <rule broken>".
 const std::map<std::string, std::string> kBadFiles = {
     {"unknown_top_key.yaml",
-     "unknown_top_key.yaml:4: colour: unknown key (allowed here: angles, base, name, stages, summary, units)"},
+     "unknown_top_key.yaml:4: colour: unknown key (allowed here: angles, base, name, stages, "
+     "summary, units)"},
     {"unknown_stage_key.yaml",
-     "unknown_stage_key.yaml:13: stages[0].lenght: unknown key (allowed here: actuators, backbone_angles,"},
+     "unknown_stage_key.yaml:13: stages[0].lenght: unknown key (allowed here: actuators, "
+     "backbone_angles,"},
     {"unknown_tube_key.yaml",
      "unknown_tube_key.yaml:11: stages[0].primary.wall: unknown key (allowed here: E, G, id, od)"},
     {"unknown_line_key.yaml",
-     "unknown_line_key.yaml:13: stages[0].line.stiffness: unknown key (allowed here: E, area, backlash, id, length, mu, od, preload, wrap_angle)"},
+     "unknown_line_key.yaml:13: stages[0].line.stiffness: unknown key (allowed here: E, area, "
+     "backlash, id, length, mu, od, preload, wrap_angle)"},
     {"unknown_key_for_stage_type.yaml",
-     "unknown_key_for_stage_type.yaml:5: stages[0].length: unknown key (allowed here: axis, limits, name, type)"},
-    {"missing_name.yaml",
-     "missing_name.yaml:1: name: required field is missing"},
-    {"missing_stages.yaml",
-     "missing_stages.yaml:1: stages: required field is missing"},
-    {"missing_length.yaml",
-     "missing_length.yaml:5: stages[0].length: required field is missing"},
-    {"missing_type.yaml",
-     "missing_type.yaml:5: stages[0].type: required field is missing"},
+     "unknown_key_for_stage_type.yaml:5: stages[0].length: unknown key (allowed here: axis, "
+     "limits, name, type)"},
+    {"missing_name.yaml", "missing_name.yaml:1: name: required field is missing"},
+    {"missing_stages.yaml", "missing_stages.yaml:1: stages: required field is missing"},
+    {"missing_length.yaml", "missing_length.yaml:5: stages[0].length: required field is missing"},
+    {"missing_type.yaml", "missing_type.yaml:5: stages[0].type: required field is missing"},
     {"missing_primary_od.yaml",
      "missing_primary_od.yaml:11: stages[0].primary.od: required field is missing"},
     {"missing_backbones.yaml",
-     "missing_backbones.yaml:5: stages[0].backbones: required field is missing (or give backbone_angles)"},
+     "missing_backbones.yaml:5: stages[0].backbones: required field is missing (or give "
+     "backbone_angles)"},
     {"string_for_number.yaml",
      "string_for_number.yaml:7: stages[0].length: must be a number (got the string \"50\")"},
     {"word_for_number.yaml",
@@ -440,33 +456,37 @@ const std::map<std::string, std::string> kBadFiles = {
     {"zero_diameter.yaml",
      "zero_diameter.yaml:12: stages[0].secondary.od: must be positive (got 0)"},
     {"id_not_below_od.yaml",
-     "id_not_below_od.yaml:11: stages[0].primary.id: inner diameter must be below the outer diameter (got id 0.5, od 0.5)"},
+     "id_not_below_od.yaml:11: stages[0].primary.id: inner diameter must be below the outer "
+     "diameter (got id 0.5, od 0.5)"},
     {"two_backbones.yaml",
-     "two_backbones.yaml:9: stages[0].backbones: an active segment needs at least 3 secondary backbones (got 2)"},
+     "two_backbones.yaml:9: stages[0].backbones: an active segment needs at least 3 secondary "
+     "backbones (got 2)"},
     {"two_backbone_angles.yaml",
-     "two_backbone_angles.yaml:12: stages[0].backbone_angles: an active segment needs at least 3 secondary backbones (got 2)"},
-    {"nan_length.yaml",
-     "nan_length.yaml:7: stages[0].length: must be finite (got .nan)"},
-    {"inf_radius.yaml",
-     "inf_radius.yaml:8: stages[0].pitch_radius: must be finite (got .inf)"},
-    {"bad_units.yaml",
-     "bad_units.yaml:2: units: must be m or mm (got 'cm')"},
-    {"bad_angles.yaml",
-     "bad_angles.yaml:3: angles: must be rad or deg (got 'grad')"},
+     "two_backbone_angles.yaml:12: stages[0].backbone_angles: an active segment needs at least 3 "
+     "secondary backbones (got 2)"},
+    {"nan_length.yaml", "nan_length.yaml:7: stages[0].length: must be finite (got .nan)"},
+    {"inf_radius.yaml", "inf_radius.yaml:8: stages[0].pitch_radius: must be finite (got .inf)"},
+    {"bad_units.yaml", "bad_units.yaml:2: units: must be m or mm (got 'cm')"},
+    {"bad_angles.yaml", "bad_angles.yaml:3: angles: must be rad or deg (got 'grad')"},
     {"duplicate_stage_name.yaml",
-     "duplicate_stage_name.yaml:14: stages[1].name: duplicate stage name 'seg1' (already the name of stages[0])"},
+     "duplicate_stage_name.yaml:14: stages[1].name: duplicate stage name 'seg1' (already the name "
+     "of stages[0])"},
     {"duplicate_key.yaml",
      "duplicate_key.yaml:13: stages[0].length: duplicate key (first given at line 7)"},
     {"coupling_not_opposite.yaml",
-     "coupling_not_opposite.yaml:13: stages[0].actuators[0][1]: backbone 2 is not diametrically opposite backbone 1 (90 deg apart)"},
+     "coupling_not_opposite.yaml:13: stages[0].actuators[0][1]: backbone 2 is not diametrically "
+     "opposite backbone 1 (90 deg apart)"},
     {"coupling_backbone_twice.yaml",
-     "coupling_backbone_twice.yaml:13: stages[0].actuators[2][0]: backbone 3 is driven twice (it is already in stages[0].actuators[0])"},
+     "coupling_backbone_twice.yaml:13: stages[0].actuators[2][0]: backbone 3 is driven twice (it "
+     "is already in stages[0].actuators[0])"},
     {"coupling_undriven.yaml",
      "coupling_undriven.yaml:13: stages[0].actuators: backbone 4 has no actuator"},
     {"coupling_no_such_backbone.yaml",
-     "coupling_no_such_backbone.yaml:13: stages[0].actuators[0][1]: backbone 5 does not exist (the segment has backbones 1 to 4)"},
+     "coupling_no_such_backbone.yaml:13: stages[0].actuators[0][1]: backbone 5 does not exist (the "
+     "segment has backbones 1 to 4)"},
     {"coupling_empty_group.yaml",
-     "coupling_empty_group.yaml:13: stages[0].actuators[2]: an actuator needs at least one backbone"},
+     "coupling_empty_group.yaml:13: stages[0].actuators[2]: an actuator needs at least one "
+     "backbone"},
     {"theta_limits_reversed.yaml",
      "theta_limits_reversed.yaml:13: stages[0].theta_limits: min must be below max (got [90, 0])"},
     {"insertion_limits_equal.yaml",
@@ -478,57 +498,65 @@ const std::map<std::string, std::string> kBadFiles = {
     {"insertion_axis_not_unit.yaml",
      "insertion_axis_not_unit.yaml:7: stages[0].axis: must be a unit vector (got norm 2)"},
     {"rotation_not_orthonormal.yaml",
-     "rotation_not_orthonormal.yaml:5: stages[0].rotation: is not a rotation matrix (|R^T R - I| = 3"},
+     "rotation_not_orthonormal.yaml:5: stages[0].rotation: is not a rotation matrix (|R^T R - I| = "
+     "3"},
     {"rotation_reflection.yaml",
      "rotation_reflection.yaml:5: base.rotation: is not a rotation matrix (determinant -1)"},
     {"rotation_wrong_shape.yaml",
-     "rotation_wrong_shape.yaml:5: stages[0].rotation: must be a 3 x 3 matrix given as 3 rows of 3 numbers (got 2 items)"},
+     "rotation_wrong_shape.yaml:5: stages[0].rotation: must be a 3 x 3 matrix given as 3 rows of 3 "
+     "numbers (got 2 items)"},
     {"rpy_and_rotation.yaml",
      "rpy_and_rotation.yaml:8: stages[0].rotation: give either rpy or rotation, not both"},
-    {"empty_file.yaml",
-     "empty_file.yaml:1: empty robot description"},
-    {"only_comments.yaml",
-     "only_comments.yaml:1: empty robot description"},
+    {"empty_file.yaml", "empty_file.yaml:1: empty robot description"},
+    {"only_comments.yaml", "only_comments.yaml:1: empty robot description"},
     {"not_a_mapping.yaml",
-     "not_a_mapping.yaml:1: the robot description must be a mapping with name and stages (got a list)"},
-    {"yaml_syntax_error.yaml",
-     "yaml_syntax_error.yaml:3: YAML syntax error"},
+     "not_a_mapping.yaml:1: the robot description must be a mapping with name and stages (got a "
+     "list)"},
+    {"yaml_syntax_error.yaml", "yaml_syntax_error.yaml:3: YAML syntax error"},
     {"unknown_stage_type.yaml",
-     "unknown_stage_type.yaml:5: stages[0].type: unknown stage type 'elbow' (allowed: segment, insertion, planar, wrist_roll, tool_offset)"},
+     "unknown_stage_type.yaml:5: stages[0].type: unknown stage type 'elbow' (allowed: segment, "
+     "insertion, planar, wrist_roll, tool_offset)"},
     {"passive_with_backbones.yaml",
-     "passive_with_backbones.yaml:10: stages[0].backbones: a passive segment has no backbones or actuators of its own"},
+     "passive_with_backbones.yaml:10: stages[0].backbones: a passive segment has no backbones or "
+     "actuators of its own"},
     {"segment_after_tool_offset.yaml",
-     "segment_after_tool_offset.yaml:6: stages[1].type: a continuum segment cannot follow a wrist roll or tool offset (stages[0])"},
-    {"stages_empty.yaml",
-     "stages_empty.yaml:4: stages: a robot needs at least one stage"},
+     "segment_after_tool_offset.yaml:6: stages[1].type: a continuum segment cannot follow a wrist "
+     "roll or tool offset (stages[0])"},
+    {"stages_empty.yaml", "stages_empty.yaml:4: stages: a robot needs at least one stage"},
     {"one_disk.yaml",
-     "one_disk.yaml:10: stages[0].disks: must be at least 2: the base disk and the end disk (got 1)"},
+     "one_disk.yaml:10: stages[0].disks: must be at least 2: the base disk and the end disk (got "
+     "1)"},
     {"fractional_disks.yaml",
      "fractional_disks.yaml:10: stages[0].disks: must be an integer (got 7.5)"},
     {"bad_stage_name.yaml",
-     "bad_stage_name.yaml:6: stages[0].name: must be a name of letters, digits, '_' and '-' that starts with a letter or '_' (got 'seg 1')"},
+     "bad_stage_name.yaml:6: stages[0].name: must be a name of letters, digits, '_' and '-' that "
+     "starts with a letter or '_' (got 'seg 1')"},
     {"backbones_and_angles.yaml",
-     "backbones_and_angles.yaml:13: stages[0].backbone_angles: give either backbones (a count) or backbone_angles, not both"},
+     "backbones_and_angles.yaml:13: stages[0].backbone_angles: give either backbones (a count) or "
+     "backbone_angles, not both"},
     {"same_backbone_angles.yaml",
-     "same_backbone_angles.yaml:12: stages[0].backbone_angles[1]: backbones 1 and 2 are at the same angle"},
+     "same_backbone_angles.yaml:12: stages[0].backbone_angles[1]: backbones 1 and 2 are at the "
+     "same angle"},
     {"line_area_and_od.yaml",
      "line_area_and_od.yaml:13: stages[0].line.area: give either area or od/id, not both"},
     {"line_negative_friction.yaml",
      "line_negative_friction.yaml:15: stages[0].line.mu: must not be negative (got -0.1)"},
-    {"zero_modulus.yaml",
-     "zero_modulus.yaml:11: stages[0].primary.E: must be positive (got 0)"},
+    {"zero_modulus.yaml", "zero_modulus.yaml:11: stages[0].primary.E: must be positive (got 0)"},
     {"pitch_radius_too_small.yaml",
-     "pitch_radius_too_small.yaml:8: stages[0].pitch_radius: must exceed (primary.od + secondary.od) / 2 = 0.889 so the secondary backbones clear the primary backbone (got 0.5)"},
+     "pitch_radius_too_small.yaml:8: stages[0].pitch_radius: must exceed (primary.od + "
+     "secondary.od) / 2 = 0.889 so the secondary backbones clear the primary backbone (got 0.5)"},
     {"passive_not_bool.yaml",
      "passive_not_bool.yaml:13: stages[0].passive: must be true or false (got 'maybe')"},
     {"stage_not_mapping.yaml",
-     "stage_not_mapping.yaml:5: stages[0]: must be a mapping with a type and a name (got 'segment')"},
+     "stage_not_mapping.yaml:5: stages[0]: must be a mapping with a type and a name (got "
+     "'segment')"},
     {"planar_missing_z_limits.yaml",
      "planar_missing_z_limits.yaml:5: stages[0].z_limits: required field is missing"},
     {"wrist_negative_radius.yaml",
      "wrist_negative_radius.yaml:5: stages[0].radius: must be positive (got -1)"},
     {"position_two_items.yaml",
-     "position_two_items.yaml:4: base.position: must be a list of 3 lengths [x, y, z] (got 2 items)"},
+     "position_two_items.yaml:4: base.position: must be a list of 3 lengths [x, y, z] (got 2 "
+     "items)"},
     {"second_stage_error.yaml",
      "second_stage_error.yaml:14: stages[2].z_limits: min must be below max (got [1, 0])"},
 };
@@ -551,13 +579,12 @@ TEST(BadFiles, EachIsRejectedNamingTheLineTheFieldAndTheRule) {
     std::string message;
     try {
       load_robot_file(path);
-    } catch (const InputError& e) {
-      message = e.what();
-    }
+    } catch (const InputError& e) { message = e.what(); }
     ASSERT_FALSE(message.empty()) << file << " was accepted";
-    EXPECT_EQ(message.rfind(path + ":", 0), 0u) << "message does not start with the path: " << message;
-    EXPECT_NE(message.find(expected), std::string::npos) << file << "\n  expected: " << expected
-                                                          << "\n  got:      " << message;
+    EXPECT_EQ(message.rfind(path + ":", 0), 0u)
+        << "message does not start with the path: " << message;
+    EXPECT_NE(message.find(expected), std::string::npos)
+        << file << "\n  expected: " << expected << "\n  got:      " << message;
   }
 }
 

@@ -19,10 +19,12 @@ constexpr double kPi = 3.14159265358979323846;
 
 /// Length change of a backbone in the segments it crosses for bends Theta_k, delta_k
 /// (indexed by stage): sum_k r cos(delta_k + phi) Theta_k (V.24 sign: positive = longer).
-double backbone_length_change(const Backbone& b, const std::vector<double>& Theta, const std::vector<double>& delta) {
+double backbone_length_change(const Backbone& b, const std::vector<double>& Theta,
+                              const std::vector<double>& delta) {
   double dl = 0.0;
   for (int s : b.through) {
-    dl += b.radius * std::cos(delta[static_cast<size_t>(s)] + b.angle) * Theta[static_cast<size_t>(s)];
+    dl += b.radius * std::cos(delta[static_cast<size_t>(s)] + b.angle) *
+          Theta[static_cast<size_t>(s)];
   }
   return dl;
 }
@@ -39,7 +41,8 @@ RobotDescription one_segment(int backbones) {
   st.segment.disks = 5;
   st.segment.primary.od = 0.0005;
   st.segment.secondary.od = 0.0004;
-  for (int i = 0; i < backbones; ++i) st.segment.backbone_angles.push_back(2.0 * kPi * i / backbones);
+  for (int i = 0; i < backbones; ++i)
+    st.segment.backbone_angles.push_back(2.0 * kPi * i / backbones);
   d.stages.push_back(st);
   return d;
 }
@@ -48,9 +51,7 @@ RobotDescription one_segment(int backbones) {
 std::string robot_error(RobotDescription d) {
   try {
     Robot robot(std::move(d));
-  } catch (const InputError& e) {
-    return e.what();
-  }
+  } catch (const InputError& e) { return e.what(); }
   return "";
 }
 
@@ -109,10 +110,12 @@ TEST(RobotBackbones, IrepCouplingAndWristLineReproduceVI11ToVI18) {
   const Actuator& wrist = robot.actuators()[6];
   EXPECT_EQ(wrist.kind, ActuatorKind::kWrist);
   ASSERT_EQ(wrist.backbones.size(), 1u);
-  EXPECT_EQ(robot.backbones()[static_cast<size_t>(wrist.backbones[0])].through, (std::vector<int>{1, 2}));
+  EXPECT_EQ(robot.backbones()[static_cast<size_t>(wrist.backbones[0])].through,
+            (std::vector<int>{1, 2}));
 
   std::mt19937_64 rng(20131213);
-  std::uniform_real_distribution<double> theta(0.0, kPi / 2.0), delta(-kPi, kPi), gamma(-kPi / 3.0, kPi / 3.0);
+  std::uniform_real_distribution<double> theta(0.0, kPi / 2.0), delta(-kPi, kPi),
+      gamma(-kPi / 3.0, kPi / 3.0);
   for (int trial = 0; trial < 1000; ++trial) {
     std::vector<double> Theta(5, 0.0), dlt(5, 0.0);
     Theta[1] = theta(rng) - kTheta0;
@@ -130,11 +133,12 @@ TEST(RobotBackbones, IrepCouplingAndWristLineReproduceVI11ToVI18) {
       EXPECT_NEAR(second.sign * backbone_length_change(second, Theta, dlt), q_first, 1e-15);
       q.push_back(q_first);
     }
-    const double c1 = std::cos(dlt[1]), s1 = std::sin(dlt[1]), c2 = std::cos(dlt[2]), s2 = std::sin(dlt[2]);
-    EXPECT_NEAR(q[0], r * Theta[1] * c1, 1e-15);                       // VI.11
-    EXPECT_NEAR(q[1], -r * Theta[1] * s1, 1e-15);                      // VI.12
-    EXPECT_NEAR(q[2], r * (Theta[1] * c1 + Theta[2] * c2), 1e-15);     // VI.13
-    EXPECT_NEAR(q[3], -r * (Theta[1] * s1 + Theta[2] * s2), 1e-15);    // VI.14
+    const double c1 = std::cos(dlt[1]), s1 = std::sin(dlt[1]), c2 = std::cos(dlt[2]),
+                 s2 = std::sin(dlt[2]);
+    EXPECT_NEAR(q[0], r * Theta[1] * c1, 1e-15);                     // VI.11
+    EXPECT_NEAR(q[1], -r * Theta[1] * s1, 1e-15);                    // VI.12
+    EXPECT_NEAR(q[2], r * (Theta[1] * c1 + Theta[2] * c2), 1e-15);   // VI.13
+    EXPECT_NEAR(q[3], -r * (Theta[1] * s1 + Theta[2] * s2), 1e-15);  // VI.14
     // The wrist drive line: its length change in the segments is the (q4 - q5) term of VI.15
     // for each segment, i.e. the integral of the rows J_w1, J_w2 of VI.16-VI.18 (times r).
     const Backbone& line = robot.backbones()[static_cast<size_t>(wrist.backbones[0])];
