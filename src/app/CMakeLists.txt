@@ -2,12 +2,15 @@ find_package(nlohmann_json 3.11 REQUIRED)
 
 # The report page bundle (web/): sets TENDRIL_REPORT_BUNDLE_CPP.
 include(${PROJECT_SOURCE_DIR}/web/bundle.cmake)
+include(${PROJECT_SOURCE_DIR}/cmake/TendrilEmbed.cmake)
+tendril_embed_texts(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp NAMESPACE tendril::app::detail PREFIX Scenario GLOB ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
 
 tendril_layer(app
   SOURCES
     report.cpp
     report_figure.cpp
+    scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp
     ${TENDRIL_REPORT_BUNDLE_CPP}
-  DEPS tendril::math
-  PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  DEPS tendril::math tendril::model
+  PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)
 target_include_directories(tendril_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

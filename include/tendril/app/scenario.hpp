@@ -1,0 +1,188 @@
+#pragma once
+// Scenario files: what one run does (robot, environment, plant and sensors, controller,
+// inputs, duration, seed, metrics and checks). Schema: docs/scenarios.md.
+//
+// All values are SI after loading (files may declare `angles: deg` and `units: mm`).
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tendril/math/types.hpp"
+
+namespace tendril::app {
+
+/// Loop rates [Hz]. Every rate must divide `joint` (the base rate of the loop).
+struct Rates {
+  double joint = 1000.0;    ///< joint servo loop and plant step
+  double config = 125.0;    ///< configuration-space feedback (CSC)
+  double tracker = 125.0;   ///< EM tracker samples
+  double force = 200.0;     ///< force loop and wrench estimator
+  double master = 125.0;    ///< master device input
+  double record = 125.0;    ///< recording of the time series
+  double replay = 25.0;     ///< frames of the 3-D replay in the report
+};
+
+/// An obstacle of the environment, world frame (kinds as in sim::ObstacleKind).
+struct ObstacleSpec {
+  std::string type = "sphere";  ///< sphere | cylinder | plane | straight_tube | curved_tube
+  std::string name;
+  Vec3 center = Vec3::Zero();
+  Vec3 axis = Vec3::UnitZ();
+  double radius = 0.0;
+  double length = 0.0;
+  double bend_radius = 0.0;
+  double bend_angle = 0.0;
+  Vec3 rpy = Vec3::Zero();   ///< curved tube frame orientation (roll, pitch, yaw) [rad]
+  double stiffness = 0.0;    ///< 0 rigid, else N/m
+  /// Optional time window [s] in which the obstacle exists (for impacts that come and go).
+  double appear = 0.0;
+  double disappear = 1e300;
+};
+
+struct TrackerSpec {
+  bool enabled = true;
+  double bias_position_rms = 1.37e-3;   ///< [m] smooth bias (total 1.4 mm with 0.3 mm jitter)
+  double bias_angle_rms = 0.00855;      ///< [rad] (total 0.5 deg with 0.1 deg jitter)
+  double jitter_position_rms = 0.3e-3;  ///< [m] 3-D RMS of white noise
+  double jitter_angle_rms = 0.001745;   ///< [rad]
+  double latency = 0.0;                 ///< [s]
+  double dropout_rate = 0.0;            ///< probability per sample
+  bool five_dof = false;
+};
+
+struct PlantSpec {
+  bool ideal = false;              ///< no line compliance, backlash, friction, gravity
+  bool gravity = false;
+  std::optional<double> mu;        ///< overrides every line's friction coefficient
+  std::optional<double> backlash;  ///< overrides every line's backlash [m]
+  double servo_kp = 0.0;           ///< 0: the plant's default joint PD gains
+  double servo_kd = 0.0;
+  double servo_velocity_limit = 0.0;      ///< [m/s], 0: default
+  double servo_acceleration_limit = 0.0;  ///< [m/s^2], 0: default
+  double load_cell_noise = 0.05;   ///< [N] standard deviation
+  double load_cell_offset = 0.0;   ///< [N]
+  TrackerSpec tracker;
+  bool tip_force_sensor = false;
+  /// A constant tip wrench switched on during [start, stop) (e.g. a hanging weight) [N, N m].
+  Vec6 tip_wrench = Vec6::Zero();
+  double tip_wrench_start = 0.0;
+  double tip_wrench_stop = 1e300;
+};
+
+/// A configuration-space trajectory: the desired Psi(t).
+struct TrajectorySpec {
+  std::string type = "hold";  ///< hold | quintic | sinusoid | waypoints
+  VecX from;                  ///< quintic, waypoints: start; hold: the held configuration;
+                              ///< sinusoid: the centre (hold, sinusoid: home when omitted)
+  VecX to;                    ///< quintic: goal
+  /// waypoints: configurations reached one after another from `from`, each by a quintic
+  /// rest-to-rest move of `duration` seconds, the first starting at `start`.
+  std::vector<VecX> waypoints;
+  double start = 0.0;         ///< [s]
+  double duration = 1.0;      ///< [s] of the quintic
+  /// sinusoid: Psi(t) = from + amplitude sin(2 pi f (t - start)) on `coordinate` (name)
+  std::string coordinate;
+  double amplitude = 0.0;
+  double frequency = 0.0;     ///< [Hz]
+};
+
+/// One sample of a recorded master motion (a line of the master CSV file).
+struct MasterSample {
+  double t = 0.0;   ///< [s], strictly increasing along the file
+  Pose X;           ///< master pose: position [m] and orientation (unit quaternion qx qy qz qw)
+  bool clutch = false;  ///< true: clutch pressed (the slave does not follow)
+};
+
+/// Master input for telemanipulation.
+struct MasterSpec {
+  std::string type = "none";  ///< none | csv | targets
+  std::string file;           ///< csv: path (relative to the scenario file) with t,x,y,z,qx,qy,qz,qw[,clutch]
+  /// targets: tip poses in the robot base frame to reach one after another, each held for
+  /// hold seconds (a scripted master).
+  std::vector<Pose> targets;
+  double hold = 2.0;
+  double scale = 1.0;
+  Mat3 R_0mb = Mat3::Identity();
+  Mat3 R_t = Mat3::Identity();
+  std::string rotation_frame = "tool";  ///< tool | base
+  bool fixed_orientation = false;
+};
+
+struct ControllerSpec {
+  std::string type = "joint";     ///< joint | csc | teleop
+  double csc_kp = 4.0;            ///< [1/s]
+  double csc_kd = 0.0;
+  bool compensation = true;       ///< model-based actuation compensation (statics)
+  // teleop: Algorithm 2 parameters (Table VI.1) and redundancy resolution
+  double v_max = 0.015, v_min = 0.0005, eps_p = 0.0005, lambda_p = 3.0;
+  double omega_max = 0.5235987755982988, omega_min = 0.017453292519943295;
+  double eps_o = 0.017453292519943295, lambda_o = 3.0;
+  std::string task = "full";      ///< full | five_dof | prioritized
+  bool joint_limit_weights = false;
+  std::string fixture = "none";   ///< none | resectoscope
+  double fixture_kd = 20.0;
+  double q_dot_max = 0.01;        ///< [m/s]
+  /// collision reaction (when the sensing layer is present): none | stop_segments | hold
+  std::string reaction = "none";
+};
+
+/// A check: a metric against a limit.
+struct CheckSpec {
+  std::string name;      ///< defaults to "<metric> <op> <limit>"
+  std::string metric;
+  std::string op = "<=";  ///< <= | >= | < | > | ==
+  double limit = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;       ///< file path or "builtin:<name>"
+  std::string text;         ///< the resolved scenario as YAML (written to scenario.yaml)
+  std::string robot = "bajo3seg";
+  double duration = 5.0;    ///< [s]
+  std::uint64_t seed = 1;
+  Rates rates;
+  std::vector<ObstacleSpec> obstacles;
+  PlantSpec plant;
+  ControllerSpec controller;
+  TrajectorySpec trajectory;
+  MasterSpec master;
+  std::vector<std::string> metrics;  ///< metric groups to compute (empty: defaults)
+  std::vector<CheckSpec> checks;
+};
+
+/// Parses a scenario. `source` names it in errors; `base_dir` resolves relative paths.
+/// Overrides `key.path=value` (e.g. "duration=2", "controller.type=csc", "seed=7") are applied
+/// to the YAML before validation. Throws InputError "<source>:<line>: <field>: <rule>".
+Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source,
+                            const std::string& base_dir,
+                            const std::vector<std::string>& overrides = {});
+
+/// Reads a scenario file; the same errors.
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Built-in scenarios (the files of scenarios/ compiled in), sorted names and one-line summaries.
+std::vector<std::pair<std::string, std::string>> builtin_scenarios();
+
+/// A SCENARIO argument: a built-in name, else a path.
+Scenario resolve_scenario(const std::string& name_or_path, const std::vector<std::string>& overrides = {});
+
+/// The name of the default scenario (`tendril run` with no argument).
+const char* default_scenario_name();
+
+/// The scenario as YAML in SI units (`units: m`, `angles: rad`), every field written out, numbers
+/// with enough digits to round-trip: loading it again gives the same Scenario. This is
+/// Scenario::text of a loaded scenario.
+std::string scenario_to_yaml(const Scenario& scenario);
+
+/// Reads a master CSV file: lines `t,x,y,z,qx,qy,qz,qw[,clutch]` (SI; an optional first header
+/// line of names; `#` comments and blank lines skipped). Throws InputError
+/// "<path>:<line>:<column>: <rule>" for a malformed file (wrong column count, a value that is not a
+/// finite number, a quaternion that is not unit within 1e-3, times not strictly increasing).
+std::vector<MasterSample> load_master_csv(const std::string& path);
+
+}  // namespace tendril::app

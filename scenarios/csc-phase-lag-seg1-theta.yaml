@@ -1,0 +1,18 @@
+# Ch. III, phase lag: a sinusoid on seg1.theta under the configuration-space controller.
+name: csc-phase-lag-seg1-theta
+description: "Ch. III phase lag: seg1.theta = 60 + 10 sin(2 pi 0.5 t) deg under the configuration-space controller"
+robot: bajo3seg
+angles: deg
+duration: 8
+seed: 1
+controller:
+  type: csc
+  csc: {kp: 4, kd: 0}
+trajectory:
+  type: sinusoid
+  # the centre configuration; the other segments hold still
+  from: [60, 0, 60, 0, 60, 0]
+  coordinate: seg1.theta
+  amplitude: 10
+  frequency: 0.5
+metrics: [tracking]

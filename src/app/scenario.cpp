@@ -1,0 +1,1248 @@
+#include "tendril/app/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tendril/math/so3.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/model/loader.hpp"
+#include "tendril/model/robot.hpp"
+
+namespace tendril::app {
+
+namespace detail {
+// Defined in the builtin_scenarios.cpp that src/app/CMakeLists.txt generates from scenarios/*.yaml.
+extern const char* const kBuiltinScenarioNames[];
+extern const char* const kBuiltinScenarioYaml[];
+extern const int kNumBuiltinScenarios;
+}  // namespace detail
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// What applies to the whole file: where it came from, its units, and the overrides applied.
+struct Context {
+  std::string source;
+  std::string base_dir;
+  double length_divisor = 1.0;  // file length unit -> m: divide (exact for mm: correctly rounded)
+  bool degrees = false;
+  std::vector<std::pair<std::string, std::string>> overrides;  // (field path set, the --set argument)
+};
+
+/// A YAML node with the path of the field it holds and the 1-based line to report.
+struct Field {
+  YAML::Node node;
+  std::string path;
+  int line = 1;
+};
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRateTolerance = 1e-9;       // relative: joint / rate must be this close to an integer
+constexpr double kRotationTolerance = 1e-6;   // |R^T R - I| accepted for a given rotation matrix
+constexpr double kUnitTolerance = 1e-6;       // |‖axis‖ - 1| accepted (then normalised)
+constexpr double kQuaternionTolerance = 1e-3; // |‖q‖ - 1| accepted in a master CSV (then normalised)
+
+// ---- the schema: allowed keys of every mapping, by schema path ("a.b", lists as "a[]") ----
+
+const std::map<std::string, std::vector<std::string>>& schema_maps() {
+  static const std::map<std::string, std::vector<std::string>> maps = {
+      {"",
+       {"name", "description", "robot", "duration", "seed", "units", "angles", "rates", "environment", "plant",
+        "controller", "trajectory", "master", "metrics", "checks"}},
+      {"rates", {"joint", "config", "tracker", "force", "master", "record", "replay"}},
+      {"environment", {"obstacles"}},
+      {"environment.obstacles[]",
+       {"type", "name", "center", "axis", "radius", "length", "bend_radius", "bend_angle", "rpy", "stiffness",
+        "appear", "disappear"}},
+      {"plant", {"ideal", "gravity", "mu", "backlash", "servo", "load_cells", "tracker", "tip_force_sensor", "tip_wrench"}},
+      {"plant.servo", {"kp", "kd", "velocity_limit", "acceleration_limit"}},
+      {"plant.load_cells", {"noise", "offset"}},
+      {"plant.tracker",
+       {"enabled", "bias_position_rms", "bias_angle_rms", "jitter_position_rms", "jitter_angle_rms", "latency",
+        "dropout_rate", "five_dof"}},
+      {"plant.tip_wrench", {"wrench", "start", "stop"}},
+      {"controller", {"type", "csc", "compensation", "teleop", "fixture", "reaction"}},
+      {"controller.csc", {"kp", "kd"}},
+      {"controller.teleop",
+       {"v_max", "v_min", "eps_p", "lambda_p", "omega_max", "omega_min", "eps_o", "lambda_o", "task",
+        "joint_limit_weights", "q_dot_max"}},
+      {"controller.fixture", {"type", "kd"}},
+      {"trajectory", {"type", "from", "to", "waypoints", "start", "duration", "coordinate", "amplitude", "frequency"}},
+      {"master",
+       {"type", "file", "targets", "hold", "scale", "R_0mb", "R_t", "rotation_frame", "fixed_orientation"}},
+      {"master.targets[]", {"position", "rpy", "rotation"}},
+      {"checks[]", {"name", "metric", "op", "limit"}},
+  };
+  return maps;
+}
+
+/// Keys whose value is a list (schema path of the list itself).
+const std::set<std::string>& schema_lists() {
+  static const std::set<std::string> lists = {"environment.obstacles", "master.targets", "checks", "metrics"};
+  return lists;
+}
+
+std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
+  return out;
+}
+
+std::vector<std::string> sorted(std::vector<std::string> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+const std::vector<std::string>& allowed_keys(const std::string& schema_path) { return schema_maps().at(schema_path); }
+
+std::string child_path(const std::string& parent, const std::string& key) {
+  return parent.empty() ? key : parent + "." + key;
+}
+
+std::string index_path(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+// ---- errors ----
+
+/// True when `path` is `prefix` or lies below it.
+bool covers(const std::string& prefix, const std::string& path) {
+  if (path.rfind(prefix, 0) != 0) return false;
+  return path.size() == prefix.size() || path[prefix.size()] == '.' || path[prefix.size()] == '[';
+}
+
+int line_of(const YAML::Node& n, int fallback) {
+  if (!n.IsDefined() || n.IsNull()) return fallback;
+  const int l = n.Mark().line;
+  return l >= 0 ? l + 1 : fallback;
+}
+
+[[noreturn]] void fail(const Context& c, int line, const std::string& path, const std::string& rule) {
+  for (auto it = c.overrides.rbegin(); it != c.overrides.rend(); ++it) {
+    if (covers(it->first, path)) throw InputError(c.source + ": --set " + it->second + ": " + path + ": " + rule);
+  }
+  throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
+}
+
+[[noreturn]] void fail(const Context& c, const Field& f, const std::string& rule) { fail(c, f.line, f.path, rule); }
+
+
+std::string describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Scalar:
+      return (n.Tag() == "!" ? "the string \"" : "'") + n.Scalar() + (n.Tag() == "!" ? "\"" : "'");
+    case YAML::NodeType::Undefined: break;
+  }
+  return "nothing";
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+/// The keys of a mapping, checked against the allowed ones (unknown and duplicate keys fail).
+class MapReader {
+ public:
+  MapReader(const Context& c, const Field& f, const std::vector<std::string>& allowed) : c_(c), f_(f) {
+    if (!f.node.IsMap()) fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
+    for (auto it = f.node.begin(); it != f.node.end(); ++it) {
+      const int key_line = line_of(it->first, f.line);
+      if (!it->first.IsScalar()) fail(c, key_line, f.path, "keys must be plain names");
+      const std::string key = it->first.Scalar();
+      const std::string path = child_path(f.path, key);
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        fail(c, key_line, path, "unknown key (allowed here: " + join(sorted(allowed)) + ")");
+      }
+      if (fields_.count(key)) {
+        fail(c, key_line, path,
+                     "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
+      }
+      fields_[key] = Field{it->second, path, line_of(it->second, key_line)};
+    }
+  }
+
+  std::optional<Field> optional(const std::string& key) const {
+    const auto it = fields_.find(key);
+    if (it == fields_.end()) return std::nullopt;
+    return it->second;
+  }
+
+  Field required(const std::string& key, const std::string& hint = "") const {
+    const auto it = fields_.find(key);
+    if (it == fields_.end()) {
+      fail(c_, f_.line, child_path(f_.path, key),
+                   "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
+    }
+    return it->second;
+  }
+
+  /// Fails if the key is present: it does not apply here (`rule` says why).
+  void forbid(const std::string& key, const std::string& rule) const {
+    if (const auto f = optional(key)) fail(c_, *f, rule);
+  }
+
+  const Field& field() const { return f_; }
+
+ private:
+  const Context& c_;
+  Field f_;
+  std::map<std::string, Field> fields_;
+};
+
+// ---- scalars ----
+
+double read_number(const Context& c, const Field& f) {
+  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be a number (got " + describe(f.node) + ")");
+  double v = 0.0;
+  try {
+    v = f.node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(c, f, "must be a number (got " + describe(f.node) + ")");
+  }
+  if (!std::isfinite(v)) fail(c, f, "must be a finite number (got " + f.node.Scalar() + ")");
+  return v;
+}
+
+enum class Sign { kAny, kPositive, kNonNegative };
+
+double check_sign(const Context& c, const Field& f, double v, Sign sign) {
+  if (sign == Sign::kPositive && !(v > 0.0)) fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
+  if (sign == Sign::kNonNegative && !(v >= 0.0)) fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
+  return v;
+}
+
+/// A quantity that is the same in every file (s, Hz, N, N/m, gains).
+double read_si(const Context& c, const Field& f, Sign sign = Sign::kAny) {
+  return check_sign(c, f, read_number(c, f), sign);
+}
+
+/// A length (or a length per second, per second squared) in the file's unit, returned in m.
+/// Division by 1000 is correctly rounded: "1.5" mm gives exactly the double nearest 0.0015.
+double read_length(const Context& c, const Field& f, Sign sign = Sign::kAny) {
+  return check_sign(c, f, read_number(c, f), sign) / c.length_divisor;
+}
+
+/// An angle (or an angular rate) in the file's unit, returned in rad; x / 180 * pi is exact for
+/// multiples of 90 deg.
+double read_angle(const Context& c, const Field& f, Sign sign = Sign::kAny) {
+  const double v = check_sign(c, f, read_number(c, f), sign);
+  return c.degrees ? v / 180.0 * kPi : v;
+}
+
+bool read_bool(const Context& c, const Field& f) {
+  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be true or false (got " + describe(f.node) + ")");
+  try {
+    return f.node.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
+  }
+}
+
+std::string read_string(const Context& c, const Field& f) {
+  if (!f.node.IsScalar()) fail(c, f, "must be a text (got " + describe(f.node) + ")");
+  return f.node.Scalar();
+}
+
+std::string read_choice(const Context& c, const Field& f, const std::string& what,
+                        const std::vector<std::string>& allowed) {
+  const std::string s = read_string(c, f);
+  if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
+    fail(c, f, "unknown " + what + " '" + s + "' (allowed: " + join(allowed) + ")");
+  }
+  return s;
+}
+
+std::uint64_t read_seed(const Context& c, const Field& f) {
+  const std::string s = read_string(c, f);
+  const bool digits = !s.empty() && s.size() <= 20 && std::all_of(s.begin(), s.end(), [](char ch) {
+    return ch >= '0' && ch <= '9';
+  });
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = digits ? std::strtoull(s.c_str(), &end, 10) : 0;
+  if (!digits || errno == ERANGE || f.node.Tag() == "!") {
+    fail(c, f, "must be an integer from 0 to 18446744073709551615 (got " + describe(f.node) + ")");
+  }
+  return static_cast<std::uint64_t>(v);
+}
+
+// ---- lists ----
+
+std::vector<Field> read_list(const Context& c, const Field& f, const std::string& what, size_t exact = 0) {
+  if (!f.node.IsSequence()) fail(c, f, "must be " + what + " (got " + describe(f.node) + ")");
+  if (exact != 0 && f.node.size() != exact) {
+    fail(c, f, "must be " + what + " (got " + std::to_string(f.node.size()) + " items)");
+  }
+  std::vector<Field> out;
+  for (size_t i = 0; i < f.node.size(); ++i) {
+    out.push_back(Field{f.node[i], index_path(f.path, i), line_of(f.node[i], f.line)});
+  }
+  return out;
+}
+
+Vec3 read_position(const Context& c, const Field& f) {
+  const std::vector<Field> items = read_list(c, f, "a list of 3 lengths [x, y, z]", 3);
+  return Vec3(read_length(c, items[0]), read_length(c, items[1]), read_length(c, items[2]));
+}
+
+Vec3 read_rpy(const Context& c, const Field& f) {
+  const std::vector<Field> items = read_list(c, f, "a list of 3 angles [roll, pitch, yaw]", 3);
+  return Vec3(read_angle(c, items[0]), read_angle(c, items[1]), read_angle(c, items[2]));
+}
+
+/// R = Rot(yaw, z) Rot(pitch, y) Rot(roll, x).
+Mat3 rpy_matrix(const Vec3& rpy) { return math::rot_z(rpy[2]) * math::rot_y(rpy[1]) * math::rot_x(rpy[0]); }
+
+/// A unit direction (normalised when within kUnitTolerance of unit length).
+Vec3 read_unit_axis(const Context& c, const Field& f) {
+  const std::vector<Field> items = read_list(c, f, "a list of 3 numbers [x, y, z]", 3);
+  const Vec3 axis(read_number(c, items[0]), read_number(c, items[1]), read_number(c, items[2]));
+  const double n = axis.norm();
+  if (!(std::abs(n - 1.0) <= kUnitTolerance)) fail(c, f, "must be a unit vector (got norm " + fmt(n) + ")");
+  return axis / n;
+}
+
+Mat3 read_rotation_matrix(const Context& c, const Field& f) {
+  const std::vector<Field> rows = read_list(c, f, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
+  Mat3 R;
+  for (int i = 0; i < 3; ++i) {
+    const std::vector<Field> row = read_list(c, rows[static_cast<size_t>(i)], "a row of 3 numbers", 3);
+    for (int j = 0; j < 3; ++j) R(i, j) = read_number(c, row[static_cast<size_t>(j)]);
+  }
+  const double err = (R.transpose() * R - Mat3::Identity()).norm();
+  if (!(err < kRotationTolerance)) {
+    fail(c, f, "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " + fmt(kRotationTolerance) + ")");
+  }
+  if (!(R.determinant() > 0.0)) fail(c, f, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
+  return R;
+}
+
+/// A rotation given as [roll, pitch, yaw] (angles) or as a 3 x 3 matrix (3 rows).
+Mat3 read_rotation(const Context& c, const Field& f) {
+  if (f.node.IsSequence() && f.node.size() == 3 && f.node[0].IsSequence()) return read_rotation_matrix(c, f);
+  return rpy_matrix(read_rpy(c, f));
+}
+
+// ---- the robot and its coordinates ----
+
+bool is_angle_coordinate(const std::string& name) {
+  for (const char* suffix : {".theta", ".delta", ".gamma"}) {
+    const size_t n = std::strlen(suffix);
+    if (name.size() >= n && name.compare(name.size() - n, n, suffix) == 0) return true;
+  }
+  return false;
+}
+
+double read_coordinate(const Context& c, const Field& f, const std::string& name, Sign sign = Sign::kAny) {
+  return is_angle_coordinate(name) ? read_angle(c, f, sign) : read_length(c, f, sign);
+}
+
+/// A configuration in Psi order: a list of n values, or a mapping {name: value} (others at home).
+VecX read_configuration(const Context& c, const Field& f, const model::Robot& robot) {
+  const std::vector<std::string>& names = robot.psi_names();
+  const size_t n = names.size();
+  VecX psi = robot.psi_home();
+  if (f.node.IsMap()) {
+    const MapReader m(c, f, names);
+    for (size_t i = 0; i < n; ++i) {
+      if (const auto v = m.optional(names[i])) psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, *v, names[i]);
+    }
+    return psi;
+  }
+  const std::string what = "a list of " + std::to_string(n) + " values, one per coordinate of " + robot.name() +
+                           " [" + join(names) + "], or a mapping {coordinate: value}";
+  const std::vector<Field> items = read_list(c, f, what);
+  if (items.size() != n) fail(c, f, "must be " + what + " (got " + std::to_string(items.size()) + " values)");
+  for (size_t i = 0; i < n; ++i) psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, items[i], names[i]);
+  return psi;
+}
+
+std::string resolve_path(const Context& c, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative() && !c.base_dir.empty()) p = fs::path(c.base_dir) / p;
+  std::error_code ec;
+  const fs::path abs = fs::absolute(p, ec);
+  return (ec ? p : abs).lexically_normal().string();
+}
+
+model::Robot read_robot(const Context& c, const Field& f, std::string& robot_out) {
+  const std::string value = read_string(c, f);
+  const std::vector<std::string> presets = model::builtin_robot_names();
+  if (std::find(presets.begin(), presets.end(), value) != presets.end()) {
+    robot_out = value;
+    return model::builtin_robot(value);
+  }
+  const std::string path = resolve_path(c, value);
+  std::error_code ec;
+  if (value.empty() || !fs::is_regular_file(path, ec)) {
+    fail(c, f, "unknown robot '" + value + "': not a built-in robot (" + join(presets) + ") and no file " + path);
+  }
+  try {
+    model::Robot robot = model::load_robot_file(path);
+    robot_out = path;
+    return robot;
+  } catch (const InputError& e) {
+    fail(c, f, "cannot load the robot description: " + std::string(e.what()));
+  }
+}
+
+// ---- sections ----
+
+void read_rates(const Context& c, const Field& f, Rates& r) {
+  const MapReader m(c, f, allowed_keys("rates"));
+  const std::vector<std::pair<const char*, double*>> items = {
+      {"joint", &r.joint},   {"config", &r.config}, {"tracker", &r.tracker}, {"force", &r.force},
+      {"master", &r.master}, {"record", &r.record}, {"replay", &r.replay}};
+  std::map<std::string, Field> given;
+  for (const auto& [key, out] : items) {
+    if (const auto x = m.optional(key)) {
+      *out = read_si(c, *x, Sign::kPositive);
+      given.emplace(key, *x);
+    }
+  }
+  for (const auto& [key, out] : items) {
+    if (std::string(key) == "joint") continue;
+    const double ratio = r.joint / *out;
+    const double nearest = std::round(ratio);
+    if (nearest < 1.0 || std::abs(ratio - nearest) > kRateTolerance * ratio) {
+      const auto it = given.find(key);
+      const Field where = it != given.end() ? it->second : m.field();
+      const std::string path = it != given.end() ? where.path : child_path(f.path, key);
+      fail(c, where.line, path,
+                   "must divide the joint rate " + fmt(r.joint) + " Hz (got " + fmt(*out) + " Hz: " + fmt(r.joint) +
+                       " / " + fmt(*out) + " = " + fmt(ratio) + " is not a whole number)");
+    }
+  }
+}
+
+ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
+  if (!f.node.IsMap()) fail(c, f, "must be a mapping with a type (got " + describe(f.node) + ")");
+  const YAML::Node type_node = f.node["type"];
+  if (!type_node.IsDefined()) fail(c, f.line, f.path + ".type", "required field is missing");
+  const Field type_field{type_node, f.path + ".type", line_of(type_node, f.line)};
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> kinds = {
+      {"sphere", {"center", "radius"}},
+      {"cylinder", {"center", "axis", "radius", "length"}},
+      {"plane", {"center", "axis"}},
+      {"straight_tube", {"center", "axis", "radius", "length"}},
+      {"curved_tube", {"center", "rpy", "radius", "bend_radius", "bend_angle"}},
+  };
+  std::vector<std::string> kind_names;
+  const std::vector<std::string>* geometry = nullptr;
+  for (const auto& [name, keys] : kinds) {
+    kind_names.push_back(name);
+    if (name == type_node.Scalar()) geometry = &keys;
+  }
+  ObstacleSpec o;
+  o.type = read_choice(c, type_field, "obstacle type", kind_names);
+  std::vector<std::string> allowed = {"type", "name", "stiffness", "appear", "disappear"};
+  allowed.insert(allowed.end(), geometry->begin(), geometry->end());
+  const MapReader m(c, f, allowed);
+  o.name = o.type + std::to_string(index + 1);
+  if (const auto x = m.optional("name")) o.name = read_string(c, *x);
+  if (o.type != "curved_tube") o.center = read_position(c, m.required("center"));
+  if (const auto x = m.optional("center")) o.center = read_position(c, *x);
+  if (o.type == "plane") {
+    o.axis = read_unit_axis(c, m.required("axis", "the unit normal toward the free side"));
+  } else if (const auto x = m.optional("axis")) {
+    o.axis = read_unit_axis(c, *x);
+  }
+  if (o.type != "plane") o.radius = read_length(c, m.required("radius"), Sign::kPositive);
+  if (o.type == "straight_tube") {
+    o.length = read_length(c, m.required("length"), Sign::kPositive);
+  } else if (const auto x = m.optional("length")) {
+    o.length = read_length(c, *x, Sign::kNonNegative);  // cylinder: 0 is infinite
+  }
+  if (o.type == "curved_tube") {
+    o.bend_radius = read_length(c, m.required("bend_radius"), Sign::kPositive);
+    o.bend_angle = read_angle(c, m.required("bend_angle"), Sign::kPositive);
+    if (!(o.bend_radius > o.radius)) {
+      fail(c, *m.optional("bend_radius"), "must exceed the tube radius (got " + fmt(o.bend_radius) + " m, radius " +
+                                              fmt(o.radius) + " m)");
+    }
+    if (const auto x = m.optional("rpy")) o.rpy = read_rpy(c, *x);
+  }
+  if (const auto x = m.optional("stiffness")) o.stiffness = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("appear")) o.appear = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("disappear")) {
+    o.disappear = read_si(c, *x, Sign::kPositive);
+    if (!(o.disappear > o.appear)) {
+      fail(c, *x, "must be after appear (got disappear " + fmt(o.disappear) + " s, appear " + fmt(o.appear) + " s)");
+    }
+  }
+  return o;
+}
+
+void read_environment(const Context& c, const Field& f, std::vector<ObstacleSpec>& obstacles) {
+  const MapReader m(c, f, allowed_keys("environment"));
+  if (const auto x = m.optional("obstacles")) {
+    if (x->node.IsNull()) return;
+    const std::vector<Field> items = read_list(c, *x, "a list of obstacles");
+    std::map<std::string, size_t> names;
+    for (size_t i = 0; i < items.size(); ++i) {
+      obstacles.push_back(read_obstacle(c, items[i], i));
+      const auto [it, fresh] = names.emplace(obstacles.back().name, i);
+      if (!fresh) {
+        fail(c, line_of(items[i].node["name"], items[i].line), items[i].path + ".name",
+                     "duplicate obstacle name '" + obstacles.back().name + "' (already the name of " +
+                         index_path(x->path, it->second) + ")");
+      }
+    }
+  }
+}
+
+void read_plant(const Context& c, const Field& f, PlantSpec& p) {
+  const MapReader m(c, f, allowed_keys("plant"));
+  if (const auto x = m.optional("ideal")) p.ideal = read_bool(c, *x);
+  if (const auto x = m.optional("gravity")) p.gravity = read_bool(c, *x);
+  if (const auto x = m.optional("mu")) p.mu = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("backlash")) p.backlash = read_length(c, *x, Sign::kNonNegative);
+  if (const auto s = m.optional("servo")) {
+    const MapReader sm(c, *s, allowed_keys("plant.servo"));
+    if (const auto x = sm.optional("kp")) p.servo_kp = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = sm.optional("kd")) p.servo_kd = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = sm.optional("velocity_limit")) p.servo_velocity_limit = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = sm.optional("acceleration_limit")) {
+      p.servo_acceleration_limit = read_length(c, *x, Sign::kNonNegative);
+    }
+  }
+  if (const auto l = m.optional("load_cells")) {
+    const MapReader lm(c, *l, allowed_keys("plant.load_cells"));
+    if (const auto x = lm.optional("noise")) p.load_cell_noise = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = lm.optional("offset")) p.load_cell_offset = read_si(c, *x);
+  }
+  if (const auto t = m.optional("tracker")) {
+    const MapReader tm(c, *t, allowed_keys("plant.tracker"));
+    TrackerSpec& k = p.tracker;
+    if (const auto x = tm.optional("enabled")) k.enabled = read_bool(c, *x);
+    if (const auto x = tm.optional("bias_position_rms")) k.bias_position_rms = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("bias_angle_rms")) k.bias_angle_rms = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("jitter_position_rms")) {
+      k.jitter_position_rms = read_length(c, *x, Sign::kNonNegative);
+    }
+    if (const auto x = tm.optional("jitter_angle_rms")) k.jitter_angle_rms = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("latency")) k.latency = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("dropout_rate")) {
+      k.dropout_rate = read_si(c, *x, Sign::kNonNegative);
+      if (!(k.dropout_rate < 1.0)) fail(c, *x, "must be a probability below 1 (got " + x->node.Scalar() + ")");
+    }
+    if (const auto x = tm.optional("five_dof")) k.five_dof = read_bool(c, *x);
+  }
+  if (const auto x = m.optional("tip_force_sensor")) p.tip_force_sensor = read_bool(c, *x);
+  if (const auto w = m.optional("tip_wrench")) {
+    const MapReader wm(c, *w, allowed_keys("plant.tip_wrench"));
+    const std::vector<Field> items =
+        read_list(c, wm.required("wrench"), "a list of 6 numbers [fx, fy, fz, mx, my, mz] (N, N m)", 6);
+    for (int i = 0; i < 6; ++i) p.tip_wrench[i] = read_si(c, items[static_cast<size_t>(i)]);
+    if (const auto x = wm.optional("start")) p.tip_wrench_start = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = wm.optional("stop")) {
+      p.tip_wrench_stop = read_si(c, *x, Sign::kPositive);
+      if (!(p.tip_wrench_stop > p.tip_wrench_start)) {
+        fail(c, *x, "must be after start (got stop " + fmt(p.tip_wrench_stop) + " s, start " +
+                        fmt(p.tip_wrench_start) + " s)");
+      }
+    }
+  }
+}
+
+void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
+  const MapReader m(c, f, allowed_keys("controller"));
+  if (const auto x = m.optional("type")) k.type = read_choice(c, *x, "controller type", {"joint", "csc", "teleop"});
+  if (const auto s = m.optional("csc")) {
+    const MapReader sm(c, *s, allowed_keys("controller.csc"));
+    if (const auto x = sm.optional("kp")) k.csc_kp = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = sm.optional("kd")) k.csc_kd = read_si(c, *x, Sign::kNonNegative);
+  }
+  if (const auto x = m.optional("compensation")) k.compensation = read_bool(c, *x);
+  if (const auto t = m.optional("teleop")) {
+    const MapReader tm(c, *t, allowed_keys("controller.teleop"));
+    if (const auto x = tm.optional("v_max")) k.v_max = read_length(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("v_min")) k.v_min = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("eps_p")) k.eps_p = read_length(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("lambda_p")) k.lambda_p = read_si(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("omega_max")) k.omega_max = read_angle(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("omega_min")) k.omega_min = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("eps_o")) k.eps_o = read_angle(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("lambda_o")) k.lambda_o = read_si(c, *x, Sign::kPositive);
+    if (const auto x = tm.optional("task")) k.task = read_choice(c, *x, "task", {"full", "five_dof", "prioritized"});
+    if (const auto x = tm.optional("joint_limit_weights")) k.joint_limit_weights = read_bool(c, *x);
+    if (const auto x = tm.optional("q_dot_max")) k.q_dot_max = read_length(c, *x, Sign::kPositive);
+    if (!(k.v_min <= k.v_max)) {
+      fail(c, *tm.optional(tm.optional("v_min") ? "v_min" : "v_max"),
+           "v_min must not exceed v_max (got v_min " + fmt(k.v_min) + " m/s, v_max " + fmt(k.v_max) + " m/s)");
+    }
+    if (!(k.omega_min <= k.omega_max)) {
+      fail(c, *tm.optional(tm.optional("omega_min") ? "omega_min" : "omega_max"),
+           "omega_min must not exceed omega_max (got omega_min " + fmt(k.omega_min) + " rad/s, omega_max " +
+               fmt(k.omega_max) + " rad/s)");
+    }
+  }
+  if (const auto x = m.optional("fixture")) {
+    const MapReader fm(c, *x, allowed_keys("controller.fixture"));
+    if (const auto y = fm.optional("type")) k.fixture = read_choice(c, *y, "fixture type", {"none", "resectoscope"});
+    if (const auto y = fm.optional("kd")) k.fixture_kd = read_si(c, *y, Sign::kNonNegative);
+  }
+  if (const auto x = m.optional("reaction")) {
+    k.reaction = read_choice(c, *x, "reaction", {"none", "stop_segments", "hold"});
+  }
+}
+
+void read_trajectory(const Context& c, const Field& f, const model::Robot& robot, TrajectorySpec& t) {
+  const MapReader m(c, f, allowed_keys("trajectory"));
+  if (const auto x = m.optional("type")) {
+    t.type = read_choice(c, *x, "trajectory type", {"hold", "quintic", "sinusoid", "waypoints"});
+  }
+  const std::string why = "does not apply to a " + t.type + " trajectory";
+  if (t.type != "quintic") m.forbid("to", why + " (only quintic has a goal)");
+  if (t.type != "waypoints") m.forbid("waypoints", why);
+  if (t.type != "sinusoid") {
+    for (const char* key : {"coordinate", "amplitude", "frequency"}) m.forbid(key, why + " (only sinusoid)");
+  }
+  if (t.type == "hold") m.forbid("duration", why + " (it lasts the whole run)");
+
+  if (t.type == "quintic" || t.type == "waypoints") {
+    t.from = read_configuration(c, m.required("from"), robot);
+  } else if (const auto x = m.optional("from")) {
+    t.from = read_configuration(c, *x, robot);
+  } else {
+    t.from = robot.psi_home();
+  }
+  if (t.type == "quintic") t.to = read_configuration(c, m.required("to"), robot);
+  if (t.type == "waypoints") {
+    const Field w = m.required("waypoints");
+    const std::vector<Field> items = read_list(c, w, "a list of configurations");
+    if (items.empty()) fail(c, w, "needs at least one configuration");
+    for (const Field& item : items) t.waypoints.push_back(read_configuration(c, item, robot));
+  }
+  if (const auto x = m.optional("start")) t.start = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("duration")) t.duration = read_si(c, *x, Sign::kPositive);
+  if (t.type == "sinusoid") {
+    const Field cf = m.required("coordinate", "the name of a coordinate of Psi");
+    t.coordinate = read_string(c, cf);
+    const std::vector<std::string>& names = robot.psi_names();
+    if (std::find(names.begin(), names.end(), t.coordinate) == names.end()) {
+      fail(c, cf, "unknown coordinate '" + t.coordinate + "' of " + robot.name() + " (known: " + join(names) + ")");
+    }
+    t.amplitude = read_coordinate(c, m.required("amplitude"), t.coordinate, Sign::kNonNegative);
+    t.frequency = read_si(c, m.required("frequency"), Sign::kPositive);
+  }
+}
+
+Pose read_target(const Context& c, const Field& f) {
+  const MapReader m(c, f, allowed_keys("master.targets[]"));
+  Pose X;
+  X.p = read_position(c, m.required("position"));
+  const auto rpy = m.optional("rpy");
+  const auto rot = m.optional("rotation");
+  if (rpy && rot) fail(c, *rot, "give either rpy or rotation, not both");
+  if (rpy) X.R = rpy_matrix(read_rpy(c, *rpy));
+  if (rot) X.R = read_rotation_matrix(c, *rot);
+  return X;
+}
+
+void read_master(const Context& c, const Field& f, MasterSpec& ms) {
+  const MapReader m(c, f, allowed_keys("master"));
+  if (const auto x = m.optional("type")) ms.type = read_choice(c, *x, "master type", {"none", "csv", "targets"});
+  const std::string why = "does not apply to master type " + ms.type;
+  if (ms.type != "csv") m.forbid("file", why);
+  if (ms.type != "targets") {
+    m.forbid("targets", why);
+    m.forbid("hold", why);
+  }
+  if (ms.type == "csv") {
+    const Field ff = m.required("file", "a CSV file of t,x,y,z,qx,qy,qz,qw[,clutch]");
+    const std::string value = read_string(c, ff);
+    ms.file = resolve_path(c, value);
+    std::error_code ec;
+    if (!fs::is_regular_file(ms.file, ec)) fail(c, ff, "the master CSV file " + ms.file + " does not exist");
+    try {
+      const std::vector<MasterSample> samples = load_master_csv(ms.file);
+      if (samples.empty()) fail(c, ff, "the master CSV file " + ms.file + " has no samples");
+    } catch (const InputError& e) {
+      fail(c, ff, "malformed master CSV: " + std::string(e.what()));
+    }
+  }
+  if (ms.type == "targets") {
+    const Field tf = m.required("targets", "a list of {position, rpy} tip poses");
+    const std::vector<Field> items = read_list(c, tf, "a list of {position, rpy} tip poses");
+    if (items.empty()) fail(c, tf, "needs at least one target");
+    for (const Field& item : items) ms.targets.push_back(read_target(c, item));
+  }
+  if (const auto x = m.optional("hold")) ms.hold = read_si(c, *x, Sign::kPositive);
+  if (const auto x = m.optional("scale")) ms.scale = read_si(c, *x, Sign::kPositive);
+  if (const auto x = m.optional("R_0mb")) ms.R_0mb = read_rotation(c, *x);
+  if (const auto x = m.optional("R_t")) ms.R_t = read_rotation(c, *x);
+  if (const auto x = m.optional("rotation_frame")) {
+    ms.rotation_frame = read_choice(c, *x, "rotation frame", {"tool", "base"});
+  }
+  if (const auto x = m.optional("fixed_orientation")) ms.fixed_orientation = read_bool(c, *x);
+}
+
+void read_checks(const Context& c, const Field& f, std::vector<CheckSpec>& checks) {
+  const std::vector<Field> items = read_list(c, f, "a list of {metric, op, limit} checks");
+  for (const Field& item : items) {
+    const MapReader m(c, item, allowed_keys("checks[]"));
+    CheckSpec k;
+    k.metric = read_string(c, m.required("metric", "the name of a metric, e.g. tip.rms_error"));
+    if (k.metric.empty()) fail(c, *m.optional("metric"), "must not be empty");
+    if (const auto x = m.optional("op")) k.op = read_choice(c, *x, "comparison", {"<=", ">=", "<", ">", "=="});
+    const Field lf = m.required("limit");
+    k.limit = read_si(c, lf);
+    k.name = k.metric + " " + k.op + " " + lf.node.Scalar();
+    if (const auto x = m.optional("name")) k.name = read_string(c, *x);
+    checks.push_back(k);
+  }
+}
+
+// ---- overrides ----
+
+struct PathStep {
+  std::string key;      // empty for an index step
+  size_t index = 0;
+};
+
+/// "a.b[2].c" -> steps; throws on a malformed path.
+std::vector<PathStep> split_path(const std::string& path, const std::string& where) {
+  std::vector<PathStep> steps;
+  size_t i = 0;
+  const auto bad = [&](const std::string& why) { throw InputError(where + ": " + why); };
+  while (i < path.size()) {
+    if (path[i] == '[') {
+      const size_t close = path.find(']', i);
+      if (close == std::string::npos || close == i + 1) bad("'" + path + "' has a malformed index");
+      const std::string digits = path.substr(i + 1, close - i - 1);
+      if (!std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+        bad("'" + path + "': an index must be a whole number (got '" + digits + "')");
+      }
+      steps.push_back(PathStep{"", static_cast<size_t>(std::stoul(digits))});
+      i = close + 1;
+      if (i < path.size() && path[i] == '.') ++i;
+      continue;
+    }
+    const size_t end = path.find_first_of(".[", i);
+    const std::string key = path.substr(i, end == std::string::npos ? std::string::npos : end - i);
+    if (key.empty()) bad("'" + path + "' has an empty field name");
+    steps.push_back(PathStep{key, 0});
+    if (end == std::string::npos) break;
+    i = end;
+    if (path[i] == '.') {
+      ++i;
+      if (i == path.size()) bad("'" + path + "' ends with '.'");
+    }
+  }
+  if (steps.empty()) bad("the field path is empty");
+  return steps;
+}
+
+/// Applies one override "key.path=value" to the tree; returns the dotted path it sets.
+std::string apply_override(YAML::Node& root, const std::string& arg, const std::string& source) {
+  const std::string where = source + ": --set " + arg;
+  const size_t eq = arg.find('=');
+  if (eq == std::string::npos) throw InputError(where + ": expected key.path=value");
+  const std::string path = arg.substr(0, eq);
+  const std::string text = arg.substr(eq + 1);
+  const std::vector<PathStep> steps = split_path(path, where);
+
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(where + ": " + path + ": the value is not a YAML scalar or flow list (" + e.msg + ")");
+  }
+
+  if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  std::string schema;   // schema path of the current node
+  std::string dotted;   // user path of the current node
+  YAML::Node cur = root;
+  for (size_t s = 0; s < steps.size(); ++s) {
+    const PathStep& st = steps[s];
+    const bool last = s + 1 == steps.size();
+    if (!st.key.empty()) {
+      const auto mit = schema_maps().find(schema);
+      if (mit == schema_maps().end()) {
+        throw InputError(where + ": " + child_path(dotted, st.key) + ": '" + (dotted.empty() ? "(top)" : dotted) +
+                         "' is " + (schema_lists().count(schema) ? "a list (give an index, e.g. " + dotted + "[0])"
+                                                                  : "a value, not a group of fields"));
+      }
+      const std::vector<std::string>& keys = mit->second;
+      const std::string next_dotted = child_path(dotted, st.key);
+      if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
+        throw InputError(where + ": " + next_dotted + ": not a field of the scenario (allowed here: " +
+                         join(sorted(keys)) + ")");
+      }
+      if (!cur.IsMap()) {
+        if (cur.IsNull()) {
+          cur = YAML::Node(YAML::NodeType::Map);
+        } else {
+          throw InputError(where + ": " + (dotted.empty() ? "(top)" : dotted) + ": must be a mapping to set " +
+                           st.key + " in it (got " + describe(cur) + ")");
+        }
+      }
+      schema = child_path(schema, st.key);
+      dotted = next_dotted;
+      if (last) {
+        cur[st.key] = value;
+        break;
+      }
+      YAML::Node next = cur[st.key];
+      if (!next.IsDefined() || next.IsNull()) {
+        cur[st.key] = YAML::Node(schema_lists().count(schema) ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+        next.reset(cur[st.key]);
+      }
+      cur.reset(next);
+    } else {
+      if (!schema_lists().count(schema)) {
+        throw InputError(where + ": " + dotted + "[" + std::to_string(st.index) + "]: " + dotted +
+                         " is not a list");
+      }
+      if (!cur.IsSequence() || st.index >= cur.size()) {
+        throw InputError(where + ": " + dotted + "[" + std::to_string(st.index) + "]: no such item (" + dotted +
+                         " has " + std::to_string(cur.IsSequence() ? cur.size() : 0) + " items)");
+      }
+      schema += "[]";
+      dotted = index_path(dotted, st.index);
+      if (last) {
+        cur[st.index] = value;
+        break;
+      }
+      YAML::Node next = cur[st.index];
+      cur.reset(next);
+    }
+  }
+  return dotted;
+}
+
+// ---- emitting ----
+
+/// The shortest decimal text that reads back as exactly v.
+std::string num(double v) {
+  char buf[40];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+void emit_vector(YAML::Emitter& e, const double* v, Eigen::Index n) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (Eigen::Index i = 0; i < n; ++i) e << num(v[i]);
+  e << YAML::EndSeq;
+}
+
+void emit_vec(YAML::Emitter& e, const VecX& v) { emit_vector(e, v.data(), v.size()); }
+void emit_vec3(YAML::Emitter& e, const Vec3& v) { emit_vector(e, v.data(), 3); }
+
+void emit_matrix(YAML::Emitter& e, const Mat3& R) {
+  e << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 row = R.row(i).transpose();
+    emit_vec3(e, row);
+  }
+  e << YAML::EndSeq;
+}
+
+template <typename T>
+void kv(YAML::Emitter& e, const char* key, const T& value) {
+  e << YAML::Key << key << YAML::Value << value;
+}
+
+void kn(YAML::Emitter& e, const char* key, double value) { kv(e, key, num(value)); }
+
+const std::map<std::string, std::string>& builtin_table() {
+  static const std::map<std::string, std::string> table = [] {
+    std::map<std::string, std::string> t;
+    for (int i = 0; i < detail::kNumBuiltinScenarios; ++i) {
+      t[detail::kBuiltinScenarioNames[i]] = detail::kBuiltinScenarioYaml[i];
+    }
+    return t;
+  }();
+  return table;
+}
+
+std::vector<std::string> builtin_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, text] : builtin_table()) names.push_back(name);
+  return names;
+}
+
+}  // namespace
+
+
+std::vector<MasterSample> load_master_csv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the master CSV file (" + std::strerror(errno) + ")");
+  static const char* const kColumns[] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw", "clutch"};
+  std::vector<MasterSample> samples;
+  std::string line;
+  int line_no = 0;
+  bool first_content = true;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const size_t start = line.find_first_not_of(" \t");
+    if (start == std::string::npos || line[start] == '#') continue;
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    const auto where = [&](size_t col) {
+      return path + ":" + std::to_string(line_no) + ":" + std::to_string(col + 1) + ": ";
+    };
+    const auto trimmed = [](const std::string& s) {
+      const size_t a = s.find_first_not_of(" \t");
+      const size_t b = s.find_last_not_of(" \t");
+      return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+    };
+    if (first_content) {
+      first_content = false;
+      const std::string head = trimmed(cells.empty() ? "" : cells[0]);
+      if (!head.empty() && (std::isalpha(static_cast<unsigned char>(head[0])) != 0)) continue;  // header line
+    }
+    if (cells.size() != 8 && cells.size() != 9) {
+      throw InputError(where(std::min<size_t>(cells.size(), 8)) + "expected 8 or 9 columns t,x,y,z,qx,qy,qz,qw[,clutch] (got " +
+                       std::to_string(cells.size()) + ")");
+    }
+    double v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (size_t k = 0; k < cells.size(); ++k) {
+      const std::string s = trimmed(cells[k]);
+      char* end = nullptr;
+      errno = 0;
+      v[k] = s.empty() ? 0.0 : std::strtod(s.c_str(), &end);
+      if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v[k])) {
+        throw InputError(where(k) + kColumns[k] + ": must be a finite number (got '" + s + "')");
+      }
+    }
+    MasterSample m;
+    m.t = v[0];
+    if (!samples.empty() && !(m.t > samples.back().t)) {
+      throw InputError(where(0) + "t: times must increase strictly (got " + fmt(m.t) + " after " +
+                       fmt(samples.back().t) + ")");
+    }
+    m.X.p = Vec3(v[1], v[2], v[3]);
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (!(std::abs(q.norm() - 1.0) <= kQuaternionTolerance)) {
+      throw InputError(where(4) + "qx..qw: the quaternion must have unit norm (got " + fmt(q.norm()) + ")");
+    }
+    m.X.R = q.normalized().toRotationMatrix();
+    if (cells.size() == 9) {
+      if (v[8] != 0.0 && v[8] != 1.0) throw InputError(where(8) + "clutch: must be 0 or 1 (got " + fmt(v[8]) + ")");
+      m.clutch = v[8] == 1.0;
+    }
+    samples.push_back(m);
+  }
+  return samples;
+}
+
+Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                            const std::vector<std::string>& overrides) {
+  Context c;
+  c.source = source;
+  c.base_dir = base_dir;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": YAML error: " + std::string(e.what()));
+  }
+  if ((!root.IsDefined() || root.IsNull()) && overrides.empty()) {
+    throw InputError(source + ":1: empty scenario (expected a mapping of scenario fields, see docs/scenarios.md)");
+  }
+  if (root.IsDefined() && !root.IsNull() && !root.IsMap()) {
+    throw InputError(source + ":" + std::to_string(line_of(root, 1)) +
+                     ": a scenario must be a mapping of fields (got " + describe(root) + ")");
+  }
+  for (const std::string& o : overrides) c.overrides.emplace_back(apply_override(root, o, source), o);
+
+  const MapReader top(c, Field{root, "", line_of(root, 1)}, allowed_keys(""));
+  if (const auto u = top.optional("units")) {
+    if (read_choice(c, *u, "length unit", {"m", "mm"}) == "mm") c.length_divisor = 1000.0;
+  }
+  if (const auto a = top.optional("angles")) {
+    if (read_choice(c, *a, "angle unit", {"rad", "deg"}) == "deg") c.degrees = true;
+  }
+
+  Scenario s;
+  s.source = source;
+  s.name = fs::path(source).stem().string();
+  if (source.rfind("builtin:", 0) == 0) s.name = source.substr(8);
+  if (const auto x = top.optional("name")) s.name = read_string(c, *x);
+  if (s.name.empty()) fail(c, *top.optional("name"), "must not be empty");
+  if (const auto x = top.optional("description")) s.description = read_string(c, *x);
+  const model::Robot robot = [&] {
+    if (const auto x = top.optional("robot")) return read_robot(c, *x, s.robot);
+    return model::builtin_robot(s.robot);
+  }();
+  if (const auto x = top.optional("duration")) s.duration = read_si(c, *x, Sign::kPositive);
+  if (const auto x = top.optional("seed")) s.seed = read_seed(c, *x);
+  if (const auto x = top.optional("rates")) {
+    read_rates(c, *x, s.rates);
+  } else {
+    read_rates(c, Field{YAML::Node(YAML::NodeType::Map), "rates", 1}, s.rates);
+  }
+  if (const auto x = top.optional("environment")) read_environment(c, *x, s.obstacles);
+  if (const auto x = top.optional("plant")) read_plant(c, *x, s.plant);
+  if (const auto x = top.optional("controller")) read_controller(c, *x, s.controller);
+  if (const auto x = top.optional("trajectory")) {
+    read_trajectory(c, *x, robot, s.trajectory);
+  } else {
+    s.trajectory.from = robot.psi_home();
+  }
+  if (const auto x = top.optional("master")) read_master(c, *x, s.master);
+  if (s.controller.type == "teleop" && s.master.type == "none") {
+    const auto x = top.optional("controller");
+    fail(c, *x, "type teleop needs a master (master.type csv or targets)");
+  }
+  if (const auto x = top.optional("metrics")) {
+    for (const Field& item : read_list(c, *x, "a list of metric names")) {
+      const std::string name = read_string(c, item);
+      if (name.empty()) fail(c, item, "must not be empty");
+      s.metrics.push_back(name);
+    }
+  }
+  if (const auto x = top.optional("checks")) read_checks(c, *x, s.checks);
+  s.text = scenario_to_yaml(s);
+  return s;
+}
+
+Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the scenario file (" + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the scenario file (read error)");
+  const fs::path dir = fs::path(path).parent_path();
+  return load_scenario_yaml(text.str(), path, dir.empty() ? "." : dir.string(), overrides);
+}
+
+std::vector<std::pair<std::string, std::string>> builtin_scenarios() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [name, text] : builtin_table()) {
+    std::string description;
+    try {
+      const YAML::Node root = YAML::Load(text);
+      if (root.IsMap() && root["description"] && root["description"].IsScalar()) {
+        description = root["description"].Scalar();
+      }
+    } catch (const YAML::Exception&) {
+      // A broken built-in file fails its own load; the list still shows its name.
+    }
+    out.emplace_back(name, description);
+  }
+  return out;
+}
+
+Scenario resolve_scenario(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+  const auto& table = builtin_table();
+  const auto it = table.find(name_or_path);
+  if (it != table.end()) return load_scenario_yaml(it->second, "builtin:" + name_or_path, "", overrides);
+  std::error_code ec;
+  if (!fs::is_regular_file(name_or_path, ec)) {
+    throw InputError("scenario '" + name_or_path + "' is neither a built-in scenario (" + join(builtin_names()) +
+                     ") nor a file");
+  }
+  return load_scenario_file(name_or_path, overrides);
+}
+
+const char* default_scenario_name() { return "default"; }
+
+std::string scenario_to_yaml(const Scenario& s) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  kv(e, "name", s.name);
+  if (!s.description.empty()) kv(e, "description", s.description);
+  kv(e, "robot", s.robot);
+  kn(e, "duration", s.duration);
+  kv(e, "seed", std::to_string(s.seed));
+  kv(e, "units", "m");
+  kv(e, "angles", "rad");
+
+  e << YAML::Key << "rates" << YAML::Value << YAML::BeginMap;
+  kn(e, "joint", s.rates.joint);
+  kn(e, "config", s.rates.config);
+  kn(e, "tracker", s.rates.tracker);
+  kn(e, "force", s.rates.force);
+  kn(e, "master", s.rates.master);
+  kn(e, "record", s.rates.record);
+  kn(e, "replay", s.rates.replay);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "environment" << YAML::Value << YAML::BeginMap << YAML::Key << "obstacles" << YAML::Value;
+  e << YAML::BeginSeq;
+  for (const ObstacleSpec& o : s.obstacles) {
+    e << YAML::BeginMap;
+    kv(e, "type", o.type);
+    kv(e, "name", o.name);
+    if (o.type != "curved_tube" || !o.center.isZero()) {
+      e << YAML::Key << "center" << YAML::Value;
+      emit_vec3(e, o.center);
+    }
+    if (o.type != "sphere" && o.type != "curved_tube") {
+      e << YAML::Key << "axis" << YAML::Value;
+      emit_vec3(e, o.axis);
+    }
+    if (o.type != "plane") kn(e, "radius", o.radius);
+    if (o.type == "cylinder" || o.type == "straight_tube") kn(e, "length", o.length);
+    if (o.type == "curved_tube") {
+      kn(e, "bend_radius", o.bend_radius);
+      kn(e, "bend_angle", o.bend_angle);
+      e << YAML::Key << "rpy" << YAML::Value;
+      emit_vec3(e, o.rpy);
+    }
+    kn(e, "stiffness", o.stiffness);
+    kn(e, "appear", o.appear);
+    kn(e, "disappear", o.disappear);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+
+  const PlantSpec& p = s.plant;
+  e << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
+  kv(e, "ideal", p.ideal);
+  kv(e, "gravity", p.gravity);
+  if (p.mu) kn(e, "mu", *p.mu);
+  if (p.backlash) kn(e, "backlash", *p.backlash);
+  e << YAML::Key << "servo" << YAML::Value << YAML::BeginMap;
+  kn(e, "kp", p.servo_kp);
+  kn(e, "kd", p.servo_kd);
+  kn(e, "velocity_limit", p.servo_velocity_limit);
+  kn(e, "acceleration_limit", p.servo_acceleration_limit);
+  e << YAML::EndMap;
+  e << YAML::Key << "load_cells" << YAML::Value << YAML::BeginMap;
+  kn(e, "noise", p.load_cell_noise);
+  kn(e, "offset", p.load_cell_offset);
+  e << YAML::EndMap;
+  e << YAML::Key << "tracker" << YAML::Value << YAML::BeginMap;
+  kv(e, "enabled", p.tracker.enabled);
+  kn(e, "bias_position_rms", p.tracker.bias_position_rms);
+  kn(e, "bias_angle_rms", p.tracker.bias_angle_rms);
+  kn(e, "jitter_position_rms", p.tracker.jitter_position_rms);
+  kn(e, "jitter_angle_rms", p.tracker.jitter_angle_rms);
+  kn(e, "latency", p.tracker.latency);
+  kn(e, "dropout_rate", p.tracker.dropout_rate);
+  kv(e, "five_dof", p.tracker.five_dof);
+  e << YAML::EndMap;
+  kv(e, "tip_force_sensor", p.tip_force_sensor);
+  e << YAML::Key << "tip_wrench" << YAML::Value << YAML::BeginMap << YAML::Key << "wrench" << YAML::Value;
+  emit_vector(e, p.tip_wrench.data(), 6);
+  kn(e, "start", p.tip_wrench_start);
+  kn(e, "stop", p.tip_wrench_stop);
+  e << YAML::EndMap << YAML::EndMap;
+
+  const ControllerSpec& k = s.controller;
+  e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
+  kv(e, "type", k.type);
+  e << YAML::Key << "csc" << YAML::Value << YAML::BeginMap;
+  kn(e, "kp", k.csc_kp);
+  kn(e, "kd", k.csc_kd);
+  e << YAML::EndMap;
+  kv(e, "compensation", k.compensation);
+  e << YAML::Key << "teleop" << YAML::Value << YAML::BeginMap;
+  kn(e, "v_max", k.v_max);
+  kn(e, "v_min", k.v_min);
+  kn(e, "eps_p", k.eps_p);
+  kn(e, "lambda_p", k.lambda_p);
+  kn(e, "omega_max", k.omega_max);
+  kn(e, "omega_min", k.omega_min);
+  kn(e, "eps_o", k.eps_o);
+  kn(e, "lambda_o", k.lambda_o);
+  kv(e, "task", k.task);
+  kv(e, "joint_limit_weights", k.joint_limit_weights);
+  kn(e, "q_dot_max", k.q_dot_max);
+  e << YAML::EndMap;
+  e << YAML::Key << "fixture" << YAML::Value << YAML::BeginMap;
+  kv(e, "type", k.fixture);
+  kn(e, "kd", k.fixture_kd);
+  e << YAML::EndMap;
+  kv(e, "reaction", k.reaction);
+  e << YAML::EndMap;
+
+  const TrajectorySpec& t = s.trajectory;
+  e << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;
+  kv(e, "type", t.type);
+  e << YAML::Key << "from" << YAML::Value;
+  emit_vec(e, t.from);
+  if (t.type == "quintic") {
+    e << YAML::Key << "to" << YAML::Value;
+    emit_vec(e, t.to);
+  }
+  if (t.type == "waypoints") {
+    e << YAML::Key << "waypoints" << YAML::Value << YAML::BeginSeq;
+    for (const VecX& w : t.waypoints) emit_vec(e, w);
+    e << YAML::EndSeq;
+  }
+  kn(e, "start", t.start);
+  if (t.type != "hold") kn(e, "duration", t.duration);
+  if (t.type == "sinusoid") {
+    kv(e, "coordinate", t.coordinate);
+    kn(e, "amplitude", t.amplitude);
+    kn(e, "frequency", t.frequency);
+  }
+  e << YAML::EndMap;
+
+  const MasterSpec& m = s.master;
+  e << YAML::Key << "master" << YAML::Value << YAML::BeginMap;
+  kv(e, "type", m.type);
+  if (m.type == "csv") kv(e, "file", m.file);
+  if (m.type == "targets") {
+    e << YAML::Key << "targets" << YAML::Value << YAML::BeginSeq;
+    for (const Pose& X : m.targets) {
+      e << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
+      emit_vec3(e, X.p);
+      e << YAML::Key << "rotation" << YAML::Value;
+      emit_matrix(e, X.R);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq;
+    kn(e, "hold", m.hold);
+  }
+  kn(e, "scale", m.scale);
+  e << YAML::Key << "R_0mb" << YAML::Value;
+  emit_matrix(e, m.R_0mb);
+  e << YAML::Key << "R_t" << YAML::Value;
+  emit_matrix(e, m.R_t);
+  kv(e, "rotation_frame", m.rotation_frame);
+  kv(e, "fixed_orientation", m.fixed_orientation);
+  e << YAML::EndMap;
+
+  e << YAML::Key << "metrics" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (const std::string& name : s.metrics) e << name;
+  e << YAML::EndSeq;
+  e << YAML::Key << "checks" << YAML::Value << YAML::BeginSeq;
+  for (const CheckSpec& ch : s.checks) {
+    e << YAML::BeginMap;
+    kv(e, "name", ch.name);
+    kv(e, "metric", ch.metric);
+    kv(e, "op", ch.op);
+    kn(e, "limit", ch.limit);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace tendril::app
