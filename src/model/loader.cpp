@@ -10,7 +10,6 @@
 #include <fstream>
 #include <map>
 #include <optional>
-#include <set>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -203,8 +202,8 @@ double read_si(const FileContext& c, const Field& f, Sign sign) {
 
 int read_integer(const FileContext& c, const Field& f) {
   const double v = read_number(c, f);
-  if (v != std::floor(v) || std::abs(v) > 1e9)
-    fail(c, f, "must be an integer (got " + f.node.Scalar() + ")");
+  if (v != std::floor(v)) fail(c, f, "must be an integer (got " + f.node.Scalar() + ")");
+  if (std::abs(v) > 1e6) fail(c, f, "is out of range (got " + f.node.Scalar() + ")");
   return static_cast<int>(v);
 }
 
