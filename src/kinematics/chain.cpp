@@ -23,6 +23,8 @@ Workspace::Workspace(const Robot& robot)
       X_0(static_cast<size_t>(robot.num_stages())),
       J_local(static_cast<size_t>(robot.num_stages()), Mat62::Zero()),
       contact(static_cast<size_t>(robot.num_stages())),
+      bend(static_cast<size_t>(robot.num_stages())),
+      bend_psi(VecX::Zero(robot.num_psi())),
       J_task(Mat6X::Zero(6, robot.num_psi())),
       J_joint(MatX::Zero(robot.num_q(), robot.num_psi())),
       q(VecX::Zero(robot.num_q())) {}
@@ -56,6 +58,7 @@ const Pose& forward_kinematics(const Robot& robot, Workspace& ws,
   check_workspace(robot, ws);
   assert(psi.size() == robot.num_psi());
   ws.psi = psi;
+  bool fk_bends_complete = true;
   const Pose* X_prev = &robot.X_WB();
   for (int i = 0; i < robot.num_stages(); ++i) {
     const Stage& st = robot.stage(i);
@@ -69,8 +72,14 @@ const Pose& forward_kinematics(const Robot& robot, Workspace& ws,
         if (c.active && c.sigma > 0.0) {
           constrained_pose_jacobian(st.segment.length, c.sigma, c.theta_c, c.delta_c, x[0], x[1],
                                     X, J);
+          fk_bends_complete = false;
         } else {
-          segment_pose_jacobian(st.segment.length, x[0], x[1], X, J);
+          SegmentBend& b = ws.bend[k];
+          b.cos_delta = std::cos(x[1]);
+          b.sin_delta = std::sin(x[1]);
+          b.Theta = x[0] - model::kTheta0;
+          b.Theta_fixed = 0.0;
+          segment_pose_jacobian(st.segment.length, x[0], b.cos_delta, b.sin_delta, X, J);
         }
         break;
       }
@@ -101,6 +110,8 @@ const Pose& forward_kinematics(const Robot& robot, Workspace& ws,
     X_prev = &ws.X_0[k];
   }
   ws.tip = *X_prev;
+  ws.bend_valid = fk_bends_complete;
+  if (fk_bends_complete) ws.bend_psi = psi;
   return ws.tip;
 }
 
@@ -125,32 +136,29 @@ const Mat6X& task_jacobian(const Robot& robot, Workspace& ws) {
 
 namespace {
 
-// Bend of the part of a segment that moves with (theta, delta): the whole segment, or the
-// remainder past a contact. Returns Theta_eff = -beta_moving and the fixed part's
-// contribution to a backbone's length change.
-struct SegmentBend {
-  double Theta = 0.0;        // moving part's theta - theta_0
-  double delta = 0.0;
-  double Theta_fixed = 0.0;  // constrained part's Theta (0 without contact)
-  double delta_fixed = 0.0;
-};
-
-SegmentBend segment_bend(const Robot& robot, const Workspace& ws, int stage,
-                         const Eigen::Ref<const VecX>& psi) {
-  const Stage& st = robot.stage(stage);
-  const SegmentContact& c = ws.contact[static_cast<size_t>(stage)];
-  SegmentBend b;
-  const double theta = psi[st.psi_offset];
-  b.delta = psi[st.psi_offset + 1];
-  if (c.active && c.sigma > 0.0) {
-    const double beta_rem = remaining_bend(st.segment.length, c.sigma, c.theta_c, theta);
-    b.Theta = -beta_rem;
-    b.Theta_fixed = -(model::kTheta0 - c.theta_c) * (c.sigma / st.segment.length);
-    b.delta_fixed = c.delta_c;
-  } else {
-    b.Theta = theta - model::kTheta0;
+// Bend of the part of each segment that moves with (theta, delta): the whole segment, or the
+// remainder past a contact, and the contact-fixed part's bend (0 without contact).
+void update_bends(const Robot& robot, Workspace& ws, const Eigen::Ref<const VecX>& psi) {
+  if (ws.bend_valid && ws.bend_psi == psi) return;  // forward_kinematics filled them already
+  ws.bend_psi = psi;
+  ws.bend_valid = true;
+  for (int stage : robot.segment_stages()) {
+    const Stage& st = robot.stage(stage);
+    const SegmentContact& c = ws.contact[static_cast<size_t>(stage)];
+    SegmentBend& b = ws.bend[static_cast<size_t>(stage)];
+    const double theta = psi[st.psi_offset], delta = psi[st.psi_offset + 1];
+    b.cos_delta = std::cos(delta);
+    b.sin_delta = std::sin(delta);
+    if (c.active && c.sigma > 0.0) {
+      b.Theta = -remaining_bend(st.segment.length, c.sigma, c.theta_c, theta);
+      b.Theta_fixed = -(model::kTheta0 - c.theta_c) * (c.sigma / st.segment.length);
+      b.cos_delta_fixed = std::cos(c.delta_c);
+      b.sin_delta_fixed = std::sin(c.delta_c);
+    } else {
+      b.Theta = theta - model::kTheta0;
+      b.Theta_fixed = 0.0;
+    }
   }
-  return b;
 }
 
 }  // namespace
@@ -160,6 +168,7 @@ const VecX& inverse_position(const Robot& robot, Workspace& ws,
   check_workspace(robot, ws);
   assert(psi.size() == robot.num_psi());
   ws.q.setZero();
+  update_bends(robot, ws, psi);
   for (const model::Actuator& a : robot.actuators()) {
     const auto ai = static_cast<Eigen::Index>(&a - robot.actuators().data());
     const Stage& st = robot.stage(a.stage);
@@ -182,9 +191,11 @@ const VecX& inverse_position(const Robot& robot, Workspace& ws,
         const model::Backbone& bb = robot.backbones()[static_cast<size_t>(a.backbones.front())];
         double dl = 0.0;
         for (int s : bb.through) {
-          const SegmentBend b = segment_bend(robot, ws, s, psi);
-          dl += bb.radius * (std::cos(b.delta + bb.angle) * b.Theta +
-                             std::cos(b.delta_fixed + bb.angle) * b.Theta_fixed);
+          const SegmentBend& b = ws.bend[static_cast<size_t>(s)];
+          // cos(delta + phi) Theta for the moving and the fixed part (II.4 / V.24).
+          dl += bb.radius * ((b.cos_delta * bb.cos_angle - b.sin_delta * bb.sin_angle) * b.Theta +
+                             (b.cos_delta_fixed * bb.cos_angle - b.sin_delta_fixed * bb.sin_angle) *
+                                 b.Theta_fixed);
         }
         ws.q[ai] += dl;
         break;
@@ -198,6 +209,7 @@ const MatX& joint_jacobian(const Robot& robot, Workspace& ws, const Eigen::Ref<c
   check_workspace(robot, ws);
   assert(psi.size() == robot.num_psi());
   ws.J_joint.setZero();
+  update_bends(robot, ws, psi);
   for (const model::Actuator& a : robot.actuators()) {
     const auto ai = static_cast<Eigen::Index>(&a - robot.actuators().data());
     const Stage& st = robot.stage(a.stage);
@@ -216,11 +228,12 @@ const MatX& joint_jacobian(const Robot& robot, Workspace& ws, const Eigen::Ref<c
         if (a.backbones.empty()) break;
         const model::Backbone& bb = robot.backbones()[static_cast<size_t>(a.backbones.front())];
         for (int s : bb.through) {
-          const SegmentBend b = segment_bend(robot, ws, s, psi);
+          const SegmentBend& b = ws.bend[static_cast<size_t>(s)];
           const int col = robot.stage(s).psi_offset;
-          const double ang = b.delta + bb.angle;
-          ws.J_joint(ai, col) += bb.radius * std::cos(ang);                   // II.18
-          ws.J_joint(ai, col + 1) += -bb.radius * b.Theta * std::sin(ang);    // II.18
+          const double c = b.cos_delta * bb.cos_angle - b.sin_delta * bb.sin_angle;  // cos(delta + phi)
+          const double sn = b.sin_delta * bb.cos_angle + b.cos_delta * bb.sin_angle; // sin(delta + phi)
+          ws.J_joint(ai, col) += bb.radius * c;                  // II.18
+          ws.J_joint(ai, col + 1) += -bb.radius * b.Theta * sn;  // II.18
         }
         break;
       }
@@ -240,6 +253,7 @@ void set_contact(const Robot& robot, Workspace& ws, int stage, double sigma, dou
     throw InputError("contact: " + st.name + ": sigma and configuration must be finite");
   }
   SegmentContact& c = ws.contact[static_cast<size_t>(stage)];
+  ws.bend_valid = false;
   c.active = true;
   c.sigma = std::clamp(sigma, 0.0, st.segment.length);
   c.theta_c = theta_c;
@@ -247,6 +261,7 @@ void set_contact(const Robot& robot, Workspace& ws, int stage, double sigma, dou
 }
 
 void clear_contacts(Workspace& ws) {
+  ws.bend_valid = false;
   for (SegmentContact& c : ws.contact) c = SegmentContact{};
 }
 

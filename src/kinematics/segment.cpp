@@ -6,7 +6,11 @@
 
 namespace tendril::kinematics {
 
-ArcCoefficients arc_coefficients(double b) {
+namespace {
+
+// The coefficients from b and its sine, cosine and versine (1 - cos b, computed without
+// cancellation by the caller), so callers that already hold them pay no extra trigonometry.
+ArcCoefficients arc_coefficients(double b, double s, double c, double vers) {
   ArcCoefficients a;
   const double b2 = b * b;
   if (std::abs(b) < 0.05) {
@@ -16,9 +20,6 @@ ArcCoefficients arc_coefficients(double b) {
     a.df0 = -b / 3.0 * (1.0 - b2 / 10.0 * (1.0 - b2 / 28.0 * (1.0 - b2 / 54.0)));
     a.df1 = 0.5 * (1.0 - b2 / 4.0 * (1.0 - b2 / 18.0 * (1.0 - b2 / 40.0 * (1.0 - b2 / 70.0))));
   } else {
-    const double s = std::sin(b), c = std::cos(b);
-    const double h = std::sin(0.5 * b);
-    const double vers = 2.0 * h * h;  // 1 - cos b without cancellation
     a.f0 = s / b;
     a.f1 = vers / b;
     a.df0 = (b * c - s) / b2;
@@ -27,13 +28,24 @@ ArcCoefficients arc_coefficients(double b) {
   return a;
 }
 
+// 1 - cos b: from cos b directly once the cancellation is harmless, else 2 sin^2(b/2).
+double versine(double b, double c) {
+  if (std::abs(b) > 0.5) return 1.0 - c;
+  const double h = std::sin(0.5 * b);
+  return 2.0 * h * h;
+}
+
+}  // namespace
+
+ArcCoefficients arc_coefficients(double b) {
+  const double c = std::cos(b);
+  return arc_coefficients(b, std::sin(b), c, versine(b, c));
+}
+
 namespace {
 
 // R = Rot(-delta, z) Rot(beta, y) Rot(delta, z) in closed form (II.3).
-void bend_rotation(double cd, double sd, double beta, Mat3& R) {
-  const double cb = std::cos(beta), sb = std::sin(beta);
-  const double h = std::sin(0.5 * beta);
-  const double vers = 2.0 * h * h;
+void bend_rotation(double cd, double sd, double sb, double cb, double vers, Mat3& R) {
   R(0, 0) = 1.0 - vers * cd * cd;
   R(0, 1) = vers * cd * sd;
   R(0, 2) = cd * sb;
@@ -50,19 +62,23 @@ void bend_rotation(double cd, double sd, double beta, Mat3& R) {
 Pose segment_pose(double L, double theta, double delta) {
   const double beta = model::kTheta0 - theta;
   const double cd = std::cos(delta), sd = std::sin(delta);
-  const ArcCoefficients a = arc_coefficients(beta);
+  const double sb = std::sin(beta), cb = std::cos(beta), vers = versine(beta, cb);
+  const ArcCoefficients a = arc_coefficients(beta, sb, cb, vers);
   Pose X;
-  bend_rotation(cd, sd, beta, X.R);
+  bend_rotation(cd, sd, sb, cb, vers, X.R);
   X.p = Vec3(L * a.f1 * cd, -L * a.f1 * sd, L * a.f0);
   return X;
 }
 
 void segment_pose_jacobian(double L, double theta, double delta, Pose& X, Mat62& J) {
+  segment_pose_jacobian(L, theta, std::cos(delta), std::sin(delta), X, J);
+}
+
+void segment_pose_jacobian(double L, double theta, double cd, double sd, Pose& X, Mat62& J) {
   const double beta = model::kTheta0 - theta;
-  const double cd = std::cos(delta), sd = std::sin(delta);
-  const double sb = std::sin(beta), cb = std::cos(beta);
-  const ArcCoefficients a = arc_coefficients(beta);
-  bend_rotation(cd, sd, beta, X.R);
+  const double sb = std::sin(beta), cb = std::cos(beta), vers = versine(beta, cb);
+  const ArcCoefficients a = arc_coefficients(beta, sb, cb, vers);
+  bend_rotation(cd, sd, sb, cb, vers, X.R);
   X.p = Vec3(L * a.f1 * cd, -L * a.f1 * sd, L * a.f0);
   // d/dtheta = -d/dbeta (II.11, first column).
   J(0, 0) = -L * a.df1 * cd;

@@ -217,6 +217,10 @@ Robot::Robot(RobotDescription description) : d_(std::move(description)), id_(g_n
     st.psi_count = psi - st.psi_offset;
     st.q_count = static_cast<int>(actuators_.size()) - st.q_offset;
   }
+  for (Backbone& bb : backbones_) {
+    bb.cos_angle = std::cos(bb.angle);
+    bb.sin_angle = std::sin(bb.angle);
+  }
   psi_home_ = VecX::Zero(psi);
   for (int i = 0; i < num_stages(); ++i) {
     const Stage& st = d_.stages[static_cast<size_t>(i)];

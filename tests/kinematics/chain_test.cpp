@@ -8,6 +8,7 @@
 #include "kinematics_test_util.hpp"
 #include "tendril/kinematics/segment.hpp"
 #include "tendril/model/error.hpp"
+#include "tendril/model/loader.hpp"
 #include "tendril/testing/alloc_counter.hpp"
 
 namespace tendril::kinematics {
@@ -199,6 +200,38 @@ TEST(ChainJointSpace, CoupledOpposingBackbonesShareOneActuator) {
   }
   EXPECT_EQ(coupled, 2);                      // seg2: [1,3] and [2,4]
   EXPECT_EQ(robot.num_q(), 2 + 1 + 3 + 2 + 1);  // planar, insertion, seg1, seg2, wrist
+}
+
+}  // namespace
+}  // namespace tendril::kinematics
+
+namespace tendril::kinematics {
+namespace {
+
+TEST(ChainJacobian, EveryPresetMatchesFiniteDifferencesOver1000Configurations) {
+  const std::vector<std::string> names = model::builtin_robot_names();
+  ASSERT_GE(names.size(), 5u);
+  std::uint64_t seed = 1000;
+  for (const std::string& name : names) expect_jacobians_match(model::builtin_robot(name), 1000, seed++);
+}
+
+TEST(ChainForwardKinematics, EveryPresetMatchesNumericalIntegration) {
+  std::uint64_t seed = 2000;
+  for (const std::string& name : model::builtin_robot_names()) {
+    expect_matches_integration(model::builtin_robot(name), 100, seed++);
+  }
+}
+
+TEST(ChainAllocations, Bajo3segTipAndJacobiansAllocateNothing) {
+  const Robot robot = model::builtin_robot("bajo3seg");
+  Workspace ws(robot);
+  VecX psi(robot.num_psi());
+  psi << 1.2566, 0.0, 1.2566, 0.1, 1.2566, 0.7854;
+  testing::AllocationScope scope;
+  forward_kinematics(robot, ws, psi);
+  task_jacobian(robot, ws);
+  joint_jacobian(robot, ws, psi);
+  EXPECT_EQ(scope.count(), 0u);
 }
 
 }  // namespace

@@ -26,6 +26,13 @@ struct SegmentContact {
   double delta_c = 0.0;
 };
 
+/// Per segment stage: the bend of its moving part and of its contact-fixed part, with the
+/// sines and cosines of their planes (filled by the joint-space maps).
+struct SegmentBend {
+  double Theta = 0.0, cos_delta = 1.0, sin_delta = 0.0;              ///< moving part
+  double Theta_fixed = 0.0, cos_delta_fixed = 1.0, sin_delta_fixed = 0.0;  ///< before a contact
+};
+
 /// Everything the chain algorithms write. Sized once from a Robot.
 class Workspace {
  public:
@@ -37,6 +44,9 @@ class Workspace {
   std::vector<Pose> X_0;          ///< per stage: end frame in the robot base frame {0}
   std::vector<Mat62> J_local;     ///< per stage: local twist columns of its Psi coordinates
   std::vector<SegmentContact> contact;  ///< per stage (segments only)
+  std::vector<SegmentBend> bend;        ///< per stage (segments only)
+  VecX bend_psi;                        ///< the psi `bend` was computed for
+  bool bend_valid = false;
   Pose tip;                       ///< X_0T: the last frame of the chain
   Mat6X J_task;                   ///< 6 x n: Psi_dot -> tip twist [v; w] in {0}
   MatX J_joint;                   ///< m x n: Psi_dot -> q_dot

@@ -27,6 +27,10 @@ Pose segment_pose(double L, double theta, double delta);
 /// end disk relative to the base disk, in B; II.10-II.16 with II.14 read as cos(delta) cos(theta)).
 void segment_pose_jacobian(double L, double theta, double delta, Pose& X_BG, Mat62& J);
 
+/// The same with cos(delta) and sin(delta) given (callers that already hold them).
+void segment_pose_jacobian(double L, double theta, double cos_delta, double sin_delta, Pose& X_BG,
+                           Mat62& J);
+
 /// Frame of the centreline at arc length s in [0, L] (disk frames, no twist about the backbone).
 Pose segment_frame_at(double L, double theta, double delta, double s);
 

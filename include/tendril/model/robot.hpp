@@ -109,6 +109,8 @@ struct Backbone {
   int local_index = 0;      ///< index within the owner's backbone_angles (-1: wrist line)
   double radius = 0.0;      ///< pitch radius [m]
   double angle = 0.0;       ///< angular position phi in the disks [rad]
+  double cos_angle = 1.0;   ///< cos(phi), sin(phi): precomputed for the joint-space maps
+  double sin_angle = 0.0;
   int actuator = 0;         ///< actuator (q) index
   double sign = 1.0;        ///< +1 driven as q, -1 as -q (opposing coupled backbone)
   std::vector<int> through; ///< segment stage indices whose length it crosses (owner included)
