@@ -64,3 +64,9 @@ add_custom_command(
   DEPENDS ${_bundle_js} ${_bundle_css} ${_web_src}/embed.cmake
   COMMENT "Embedding the report bundle (${_bundle_kind}) into report_bundle.cpp"
   VERBATIM)
+
+# For the browser test (tests/app): where playwright-core is installed, if it is.
+if(TENDRIL_REPORT_WEB_BUILT)
+  set_property(GLOBAL PROPERTY TENDRIL_REPORT_NODE_MODULES ${_web_bin}/node_modules)
+  set_property(GLOBAL PROPERTY TENDRIL_REPORT_NODE_STAMP ${_web_bin}/npm-ci.stamp)
+endif()

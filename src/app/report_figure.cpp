@@ -311,14 +311,13 @@ std::string figure_stem(const ReportPlot& plot) {
   const std::string& source = plot.id.empty() ? plot.title : plot.id;
   std::string stem;
   for (unsigned char c : source) {
-    if (std::isalnum(c) || c == '.' || c == '_') {
+    if (std::isalnum(c) || c == '_') {
       stem += static_cast<char>(std::tolower(c));
     } else if (!stem.empty() && stem.back() != '-') {
       stem += '-';
     }
   }
-  while (!stem.empty() && (stem.back() == '-' || stem.back() == '.')) stem.pop_back();
-  while (!stem.empty() && stem.front() == '.') stem.erase(stem.begin());
+  while (!stem.empty() && stem.back() == '-') stem.pop_back();
   return stem.empty() ? "plot" : stem;
 }
 

@@ -149,7 +149,8 @@ struct FigureOptions {
 std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& events,
                        const FigureOptions& options = {});
 
-/// File stem of a plot's figure: its id, else its title made file-safe ("tip-position").
+/// File stem of a plot's figure: its id, else its title, in lower-case letters, digits, "_" and
+/// "-" only ("Tip position" -> "tip-position").
 std::string figure_stem(const ReportPlot& plot);
 
 /// Writes run_dir/figures/<id>.svg for every plot with figure = true, then run_dir/report.html.

@@ -1,0 +1,32 @@
+find_package(nlohmann_json 3.11 REQUIRED)
+
+# The demo report fixture (kinematics only): used by the unit tests and the browser test.
+add_library(tendril_report_fixture STATIC report_fixture.cpp)
+target_link_libraries(tendril_report_fixture PUBLIC tendril::app tendril::kinematics tendril::model)
+tendril_warnings(tendril_report_fixture)
+
+tendril_test(app_report_test SOURCES report_test.cpp
+  DEPS tendril_report_fixture nlohmann_json::nlohmann_json)
+
+# report_demo RUN_DIR writes the demo report (also handy for looking at the page by hand).
+add_executable(report_demo report_demo.cpp)
+target_link_libraries(report_demo PRIVATE tendril_report_fixture)
+tendril_warnings(report_demo)
+
+# Browser test: headless Chromium (Debian's /usr/bin/chromium) driven by playwright-core from
+# the build tree's node_modules. Screenshots land in <build>/tests/app/browser/.
+get_property(tendril_node_modules GLOBAL PROPERTY TENDRIL_REPORT_NODE_MODULES)
+if(tendril_node_modules)
+  find_program(TENDRIL_CHROMIUM NAMES chromium chromium-browser)
+  if(NOT TENDRIL_CHROMIUM)
+    set(TENDRIL_CHROMIUM /usr/bin/chromium)  # the test reports itself skipped if it is missing
+  endif()
+  set(browser_out ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  add_test(NAME app.report.browser
+    COMMAND ${TENDRIL_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.mjs
+      --demo $<TARGET_FILE:report_demo> --out ${browser_out}
+      --modules ${tendril_node_modules} --chromium ${TENDRIL_CHROMIUM})
+  set_tests_properties(app.report.browser PROPERTIES
+    LABELS browser TIMEOUT 240 SKIP_RETURN_CODE 77
+    ATTACHED_FILES "${browser_out}/report.png;${browser_out}/replay.png")
+endif()

@@ -1,0 +1,5 @@
+name: bad
+checks:
+  - metric: tip.rms_error
+    op: "=<"
+    limit: 0.001

@@ -1,0 +1,4 @@
+name: bad
+checks:
+  - op: "<="
+    limit: 1

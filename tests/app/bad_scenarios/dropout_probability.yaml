@@ -1,0 +1,4 @@
+name: bad
+plant:
+  tracker:
+    dropout_rate: 1.5

@@ -1,0 +1,4 @@
+name: bad
+master:
+  type: csv
+  file: malformed_master.csv

@@ -1,0 +1,4 @@
+name: bad
+master:
+  type: csv
+  file: no_such_master.csv

@@ -1,0 +1,7 @@
+name: bad
+units: mm
+environment:
+  obstacles:
+    - type: sphere
+      center: [30, 0, 60]
+      radius: -5

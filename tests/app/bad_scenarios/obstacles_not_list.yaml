@@ -1,0 +1,4 @@
+name: bad
+environment:
+  obstacles:
+    type: sphere

@@ -1,0 +1,6 @@
+name: bad
+environment:
+  obstacles:
+    - type: plane
+      center: [0, 0, 0.1]
+      axis: [0, 0, 2]

@@ -1,0 +1,4 @@
+name: bad
+rates:
+  joint: 500
+  record: 1000

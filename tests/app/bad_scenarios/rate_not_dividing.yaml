@@ -1,0 +1,4 @@
+name: bad
+rates:
+  joint: 1000
+  force: 300

@@ -1,0 +1,3 @@
+name: bad
+rates:
+  config: 0

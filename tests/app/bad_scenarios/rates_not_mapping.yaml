@@ -1,0 +1,2 @@
+name: bad
+rates: [1000, 125]

@@ -1,0 +1,2 @@
+name: bad
+seed: -3

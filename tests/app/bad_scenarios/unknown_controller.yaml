@@ -1,0 +1,3 @@
+name: bad
+controller:
+  type: pid

@@ -1,0 +1,3 @@
+name: bad
+master:
+  type: joystick

@@ -1,0 +1,5 @@
+name: bad
+plant:
+  servo:
+    kp: 100
+    kq: 2

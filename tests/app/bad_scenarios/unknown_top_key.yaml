@@ -1,0 +1,3 @@
+name: bad
+robot: bajo3seg
+colour: red
