@@ -1,0 +1,1 @@
+tendril_layer(hal SOURCES robot_interface.cpp DEPS tendril::model)

@@ -1,0 +1,1 @@
+tendril_layer(sim SOURCES environment.cpp statics.cpp DEPS tendril::hal)

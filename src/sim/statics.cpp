@@ -1,0 +1,1110 @@
+#include "tendril/sim/statics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "tendril/math/so3.hpp"
+#include "tendril/model/error.hpp"
+
+namespace tendril::sim {
+
+using model::Robot;
+using model::Stage;
+using model::StageType;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kFree = 2;  // friction mode: no friction on this line
+
+inline Mat3 hat(const Vec3& w) {
+  Mat3 m;
+  m << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+  return m;
+}
+
+// Solves the dense n x n system in place (LU with partial pivoting, no allocation).
+void lu_factor(MatX& A, int n, std::vector<int>& piv) {
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    double best = std::abs(A(k, k));
+    for (int i = k + 1; i < n; ++i) {
+      if (std::abs(A(i, k)) > best) {
+        best = std::abs(A(i, k));
+        p = i;
+      }
+    }
+    piv[static_cast<size_t>(k)] = p;
+    if (p != k) {
+      for (int j = 0; j < n; ++j) std::swap(A(k, j), A(p, j));
+    }
+    const double d = A(k, k);
+    if (d == 0.0) continue;
+    for (int i = k + 1; i < n; ++i) {
+      const double f = A(i, k) / d;
+      A(i, k) = f;
+      if (f == 0.0) continue;
+      for (int j = k + 1; j < n; ++j) A(i, j) -= f * A(k, j);
+    }
+  }
+}
+
+void lu_solve(const MatX& A, int n, const std::vector<int>& piv, double* b) {
+  for (int k = 0; k < n; ++k) {
+    const int p = piv[static_cast<size_t>(k)];
+    if (p != k) std::swap(b[k], b[p]);
+  }
+  for (int i = 1; i < n; ++i) {
+    double s = b[i];
+    for (int j = 0; j < i; ++j) s -= A(i, j) * b[j];
+    b[i] = s;
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = b[i];
+    for (int j = i + 1; j < n; ++j) s -= A(i, j) * b[j];
+    b[i] = A(i, i) != 0.0 ? s / A(i, i) : 0.0;
+  }
+}
+
+double inf_norm(const double* r, int n) {
+  double m = 0.0;
+  for (int i = 0; i < n; ++i) m = std::max(m, std::abs(r[i]));
+  return std::isfinite(m) ? m : std::numeric_limits<double>::infinity();
+}
+
+double sq_norm(const double* r, int n) {
+  double m = 0.0;
+  for (int i = 0; i < n; ++i) m += r[i] * r[i];
+  return std::isfinite(m) ? m : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
+// ---- Options ----------------------------------------------------------------------------
+
+StaticsOptions StaticsOptions::ideal() {
+  StaticsOptions o;
+  o.line_compliance = false;
+  o.backlash = false;
+  o.line_friction = false;
+  o.disk_friction = false;
+  o.gravity = false;
+  o.backbone_extensible = false;
+  return o;
+}
+
+bool StaticsOptions::is_valid(std::string* why) const {
+  auto fail = [&](const char* w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (steps_per_segment < 2 || steps_per_segment > 1000) return fail("steps_per_segment: must be in [2, 1000]");
+  if (max_iterations < 1) return fail("max_iterations: must be at least 1");
+  if (!(tolerance > 0.0)) return fail("tolerance: must be positive");
+  if (!(moment_scale > 0.0)) return fail("moment_scale: must be positive");
+  if (!(length_scale > 0.0)) return fail("length_scale: must be positive");
+  if (!(fd_step > 0.0 && fd_step < 1e-2)) return fail("fd_step: must be in (0, 0.01)");
+  if (!(refresh_rate > 0.0 && refresh_rate < 1.0)) return fail("refresh_rate: must be in (0, 1)");
+  if (max_continuation_steps < 1) return fail("max_continuation_steps: must be at least 1");
+  if (!(backlash_smoothing > 0.0)) return fail("backlash_smoothing: must be positive");
+  if (!g_W.allFinite()) return fail("g_W: must be finite");
+  if (!(density >= 0.0)) return fail("density: must be >= 0");
+  if (!(contact_tolerance >= 0.0)) return fail("contact_tolerance: must be >= 0");
+  if (max_active_set_rounds < 1) return fail("max_active_set_rounds: must be at least 1");
+  if (!(body_radius >= 0.0)) return fail("body_radius: must be >= 0");
+  return true;
+}
+
+// ---- Construction -----------------------------------------------------------------------
+
+StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
+    : robot_(&robot), options_(options) {
+  std::string why;
+  if (!options_.is_valid(&why)) throw InputError("statics options: " + why);
+  if (robot.num_segments() == 0) {
+    throw InputError("plant: robot '" + robot.name() + "' has no continuum segment");
+  }
+  stage_kind_.assign(static_cast<size_t>(robot.num_stages()), 0);
+  double s = 0.0;
+  int node = 0;
+  std::vector<int> seg_of_stage(static_cast<size_t>(robot.num_stages()), -1);
+  for (int i = 0; i < robot.num_stages(); ++i) {
+    const Stage& st = robot.stage(i);
+    if (st.type == StageType::kSegment) {
+      SegmentLayout sg;
+      sg.stage = i;
+      sg.length = st.segment.length;
+      sg.s_begin = s;
+      sg.steps = options_.steps_per_segment;
+      sg.h = sg.length / sg.steps;
+      sg.node_offset = node;
+      node += sg.steps + 1;
+      s += sg.length;
+      seg_of_stage[static_cast<size_t>(i)] = static_cast<int>(segments_.size());
+      stage_kind_[static_cast<size_t>(i)] = static_cast<int>(segments_.size());
+      segments_.push_back(sg);
+    } else {
+      RigidLayout rg;
+      rg.stage = i;
+      stage_kind_[static_cast<size_t>(i)] = -(1 + static_cast<int>(rigid_.size()));
+      rigid_.push_back(rg);
+    }
+  }
+  total_length_ = s;
+  // Mechanical backbones: the segments' secondary backbones (wrist drive lines are not
+  // modelled as loads).
+  const auto& bbs = robot.backbones();
+  for (size_t k = 0; k < bbs.size(); ++k) {
+    const model::Backbone& bb = bbs[k];
+    if (bb.local_index < 0) continue;
+    const Stage& owner = robot.stage(bb.stage);
+    BackboneLayout b;
+    b.robot_index = static_cast<int>(k);
+    b.actuator = bb.actuator;
+    b.sign = bb.sign;
+    b.r = Vec3(bb.radius * std::cos(bb.angle), bb.radius * std::sin(bb.angle), 0.0);
+    b.area = owner.segment.secondary.area();
+    b.EA = owner.segment.secondary.E * b.area;
+    b.L0 = 0.0;
+    for (int t : bb.through) b.L0 += robot.stage(t).segment.length;
+    b.term_segment = seg_of_stage[static_cast<size_t>(bb.stage)];
+    const model::ActuationLine& line = owner.segment.line;
+    b.k_line = line.stiffness();
+    b.backlash = line.backlash;
+    b.mu = line.mu;
+    b.wrap = line.wrap_angle;
+    b.coupled = robot.actuators()[static_cast<size_t>(bb.actuator)].backbones.size() > 1;
+    backbones_.push_back(b);
+  }
+  num_mech_ = static_cast<int>(backbones_.size());
+  if (num_mech_ > kMaxBackbones) {
+    throw InputError("plant: robot '" + robot.name() + "' has " + std::to_string(num_mech_) +
+                     " backbones; at most " + std::to_string(kMaxBackbones) + " are supported");
+  }
+  for (int b = 0; b < num_mech_; ++b) {
+    const model::Backbone& bb = bbs[static_cast<size_t>(backbones_[static_cast<size_t>(b)].robot_index)];
+    for (int t : bb.through) {
+      SegmentLayout& sg = segments_[static_cast<size_t>(seg_of_stage[static_cast<size_t>(t)])];
+      sg.present[static_cast<size_t>(sg.num_present++)] = b;
+    }
+    SegmentLayout& owner = segments_[static_cast<size_t>(backbones_[static_cast<size_t>(b)].term_segment)];
+    owner.term[static_cast<size_t>(owner.num_term++)] = b;
+  }
+  for (SegmentLayout& sg : segments_) {
+    const model::SegmentParams& sp = robot.stage(sg.stage).segment;
+    const model::Tube& p = sp.primary;
+    double EI = p.E * p.second_moment(), GJ = p.G * p.polar_moment(), area = p.area();
+    for (int k = 0; k < sg.num_present; ++k) {
+      const BackboneLayout& b = backbones_[static_cast<size_t>(sg.present[static_cast<size_t>(k)])];
+      const model::Tube& t =
+          robot.stage(bbs[static_cast<size_t>(b.robot_index)].stage).segment.secondary;
+      EI += t.E * t.second_moment();  // K_bt lumps the backbones present at s (§4.2)
+      GJ += t.G * t.polar_moment();
+      area += t.area();
+    }
+    sg.kse = Vec3(p.G * p.area(), p.G * p.area(), p.E * p.area());
+    sg.kbt = Vec3(EI, EI, GJ);
+    sg.kse_inv = sg.kse.cwiseInverse();
+    sg.kbt_inv = sg.kbt.cwiseInverse();
+    sg.mass_per_length = options_.density * area;
+    sg.body_radius = options_.body_radius > 0.0
+                         ? options_.body_radius
+                         : std::max(sp.pitch_radius + sp.secondary.od, 0.5 * p.od);
+  }
+  for (size_t a = 0; a < robot.actuators().size(); ++a) {
+    const model::Actuator& act = robot.actuators()[a];
+    if (act.kind == model::ActuatorKind::kBackbone && act.backbones.size() > 1) {
+      coupled_slot_.push_back(static_cast<int>(coupled_.size()));
+      coupled_.push_back(static_cast<int>(a));
+    } else {
+      coupled_slot_.push_back(-1);
+    }
+  }
+  base_unknowns_ = 6 + num_mech_ + static_cast<int>(coupled_.size());
+  const int nmax = base_unknowns_ + 2 * kMaxContacts;
+  x_ = VecX::Zero(nmax);
+  r_ = VecX::Zero(nmax);
+  r_try_ = VecX::Zero(nmax);
+  x_try_ = VecX::Zero(nmax);
+  dx_ = VecX::Zero(nmax);
+  r_base_ = VecX::Zero(nmax);
+  lu_ = MatX::Zero(nmax, nmax);
+  piv_.assign(static_cast<size_t>(nmax), 0);
+
+  const int m = robot.num_q();
+  const int nodes = node;
+  result_.X_stage.assign(static_cast<size_t>(robot.num_stages()), Pose());
+  result_.nodes.assign(static_cast<size_t>(nodes), Pose());
+  result_.curvature.assign(static_cast<size_t>(nodes), Vec3::Zero());
+  result_.strain.assign(static_cast<size_t>(nodes), Vec3::UnitZ());
+  result_.node_s.assign(static_cast<size_t>(nodes), 0.0);
+  result_.node_stage.assign(static_cast<size_t>(nodes), 0);
+  for (const SegmentLayout& sg : segments_) {
+    for (int j = 0; j <= sg.steps; ++j) {
+      result_.node_s[static_cast<size_t>(sg.node_offset + j)] = sg.s_begin + j * sg.h;
+      result_.node_stage[static_cast<size_t>(sg.node_offset + j)] = sg.stage;
+    }
+  }
+  const auto nb = static_cast<Eigen::Index>(bbs.size());
+  result_.backbone_tension = VecX::Zero(nb);
+  result_.backbone_actuator_force = VecX::Zero(nb);
+  result_.backbone_length = VecX::Zero(nb);
+  result_.backbone_slide = VecX::Zero(nb);
+  result_.actuator_force = VecX::Zero(m);
+  result_.actuator_position = VecX::Zero(m);
+  result_.contacts.reserve(kMaxContacts);
+
+  state_.x = VecX::Zero(nmax);
+  state_.J = MatX::Zero(nmax, nmax);
+  state_.slide_prev = VecX::Zero(num_mech_);
+  state_.friction_mode.assign(static_cast<size_t>(num_mech_), kFree);
+  state_.bend_angle = VecX::Zero(num_mech_);
+  state_.contact_pin.fill(kNaN);
+  saved_state_ = state_;
+  cont_input_ = make_input();
+}
+
+StaticsInput StaticsSolver::make_input() const {
+  StaticsInput in;
+  const int m = robot_->num_q();
+  in.mode.assign(static_cast<size_t>(m), ActuatorMode::kPosition);
+  in.q = VecX::Zero(m);
+  in.force = VecX::Zero(m);
+  return in;
+}
+
+int StaticsSolver::num_unknowns() const { return base_unknowns_ + 2 * state_.num_contacts; }
+
+void StaticsSolver::reset() {
+  state_.x.setZero();
+  state_.num_contacts = 0;
+  state_.contact_pin.fill(kNaN);
+  state_.slide_prev.setZero();
+  std::fill(state_.friction_mode.begin(), state_.friction_mode.end(), kFree);
+  state_.bend_angle.setZero();
+  state_.jacobian_valid = false;
+  state_.initialized = false;
+}
+
+void StaticsSolver::set_state(const StaticsState& s) {
+  if (s.x.size() != state_.x.size() || s.slide_prev.size() != state_.slide_prev.size()) {
+    throw InputError("plant: statics state belongs to another robot or solver");
+  }
+  state_ = s;
+}
+
+void StaticsSolver::check_input(const StaticsInput& in) const {
+  const int m = robot_->num_q();
+  if (static_cast<int>(in.mode.size()) != m || in.q.size() != m || in.force.size() != m) {
+    throw InputError("plant: input: expected " + std::to_string(m) +
+                     " actuator modes, positions and forces for robot '" + robot_->name() + "'");
+  }
+  for (int a = 0; a < m; ++a) {
+    if (!std::isfinite(in.q[a])) {
+      throw InputError("plant: input: q of " + robot_->q_names()[static_cast<size_t>(a)] + " is not finite");
+    }
+    if (!std::isfinite(in.force[a])) {
+      throw InputError("plant: input: force of " + robot_->q_names()[static_cast<size_t>(a)] +
+                       " is not finite");
+    }
+  }
+  if (!in.tip_wrench_W.allFinite()) throw InputError("plant: input: tip wrench is not finite");
+  if (in.obstacles) {
+    if (in.obstacles->size() > 64) throw InputError("plant: input: at most 64 obstacles");
+    std::string why;
+    for (size_t k = 0; k < in.obstacles->size(); ++k) {
+      if (!(*in.obstacles)[k].is_valid(&why)) {
+        throw InputError("plant: obstacle " + std::to_string(k) + ": " + why);
+      }
+    }
+  }
+}
+
+// ---- Line model ------------------------------------------------------------------------
+
+double StaticsSolver::friction_exponent(int b) const {
+  const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+  double phi = 0.0;
+  if (options_.line_friction) phi += bl.wrap;
+  if (options_.disk_friction) phi += state_.bend_angle[b];
+  return bl.mu * phi;
+}
+
+// Actuator-side tension for robot-side tension tau when the line slides toward the actuator
+// (mode -1: the actuator drives against friction when pulling) or toward the robot (+1), by
+// the capstan relation tau_act = tau e^{+-mu phi} (§3, item 1).
+double StaticsSolver::actuator_side(int b, double tau, int mode) const {
+  if (mode == kFree || mode == 0) return tau;
+  const double e = std::exp(friction_exponent(b));
+  const bool up = (mode == -1) == (tau >= 0.0);
+  return up ? tau * e : tau / e;
+}
+
+// Robot-side displacement of the line end relative to the actuator: series spring and the
+// backlash, taken up on the side the force pulls (smoothed over backlash_smoothing).
+double StaticsSolver::line_displacement(int b, double tau_act) const {
+  const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+  double d = 0.0;
+  if (options_.line_compliance && bl.k_line > 0.0) d += tau_act / bl.k_line;
+  if (options_.backlash && bl.backlash > 0.0) {
+    d += 0.5 * bl.backlash * std::tanh(tau_act / options_.backlash_smoothing);
+  }
+  return d;
+}
+
+double StaticsSolver::line_force_from_displacement(int b, double d) const {
+  const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+  const bool spring = options_.line_compliance && bl.k_line > 0.0;
+  const bool play = options_.backlash && bl.backlash > 0.0;
+  if (!spring && !play) return d > 0.0 ? 1e300 : (d < 0.0 ? -1e300 : 0.0);
+  if (!play) return d * bl.k_line;
+  if (!spring) {
+    const double z = std::clamp(2.0 * d / bl.backlash, -1.0 + 1e-15, 1.0 - 1e-15);
+    return options_.backlash_smoothing * std::atanh(z);
+  }
+  // Monotone scalar equation: Newton from the spring-only guess, safeguarded by bisection.
+  double lo = (d - 0.5 * bl.backlash) * bl.k_line, hi = (d + 0.5 * bl.backlash) * bl.k_line;
+  double f = std::clamp(d * bl.k_line, lo, hi);
+  for (int it = 0; it < 60; ++it) {
+    const double g = line_displacement(b, f) - d;
+    if (std::abs(g) < 1e-15) break;
+    if (g > 0.0) hi = f; else lo = f;
+    const double th = std::tanh(f / options_.backlash_smoothing);
+    const double dg = 1.0 / bl.k_line + 0.5 * bl.backlash * (1.0 - th * th) / options_.backlash_smoothing;
+    double fn = f - g / dg;
+    if (!(fn > lo && fn < hi)) fn = 0.5 * (lo + hi);
+    f = fn;
+  }
+  return f;
+}
+
+// ---- Rod integration --------------------------------------------------------------------
+
+namespace {
+
+struct RodRhs {
+  const Vec3* kse;
+  const Vec3* kbt;
+  const int* present;
+  int num_present;
+  const Vec3* r;        // per mechanical backbone
+  const double* tau;    // per mechanical backbone
+  Vec3 fe_W;            // distributed force per length, world
+};
+
+// Rucker-Webster equilibrium (plant-model.md §1.3, §4.2): solves
+// [Kse + A, G; G^T, Kbt + H] [v'; u'] = [-u x n - R^T f - a; -u x m - v x n - b]
+// with A_i = tau_i/|pdot_i| (I - t t^T), G_i = -A_i [r_i]x, H_i = [r_i]x G_i,
+// a_i = A_i (u x pdot_i) = tau_i/|pdot_i| u x pdot_i, b_i = r_i x a_i.
+inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u, Vec3& dp,
+                    Mat3& dR, Vec3& dv, Vec3& du, double* dl) {
+  const Vec3 n = c.kse->cwiseProduct(v - Vec3::UnitZ());
+  const Vec3 m = c.kbt->cwiseProduct(u);
+  Mat6 M = Mat6::Zero();
+  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+  double sum_c = 0.0, sum_cr2 = 0.0;
+  Mat3 ttT = Mat3::Zero(), rhat = Mat3::Zero(), twT = Mat3::Zero(), rrww = Mat3::Zero();
+  for (int k = 0; k < c.num_present; ++k) {
+    const int i = c.present[k];
+    const Vec3& r = c.r[i];
+    const Vec3 s = v + u.cross(r);
+    const double ns = s.norm();
+    dl[k] = ns;
+    const double tau = c.tau[i];
+    if (tau == 0.0) continue;
+    const double ci = tau / ns;
+    const Vec3 t = s / ns;
+    const Vec3 w = r.cross(t);
+    sum_c += ci;
+    sum_cr2 += ci * r.squaredNorm();
+    ttT.noalias() += ci * (t * t.transpose());
+    rhat += ci * hat(r);
+    twT.noalias() += ci * (t * w.transpose());
+    rrww.noalias() += ci * (r * r.transpose() + w * w.transpose());
+    const Vec3 ai = ci * u.cross(s);
+    a += ai;
+    b += r.cross(ai);
+  }
+  // A = sum c (I - t t^T); G = -sum c (r^ + t w^T); H = -sum c (r r^T - |r|^2 I + w w^T).
+  Mat3 A = -ttT;
+  A.diagonal().array() += sum_c;
+  const Mat3 G = -rhat - twT;
+  Mat3 H = -rrww;
+  H.diagonal().array() += sum_cr2;
+  M.block<3, 3>(0, 0) = A;
+  M.block<3, 3>(0, 3) = G;
+  M.block<3, 3>(3, 0) = G.transpose();
+  M.block<3, 3>(3, 3) = H;
+  M.diagonal().head<3>() += *c.kse;
+  M.diagonal().tail<3>() += *c.kbt;
+  Vec6 rhs;
+  rhs.head<3>() = -u.cross(n) - R.transpose() * c.fe_W - a;
+  rhs.tail<3>() = -u.cross(m) - v.cross(n) - b;
+  const Vec6 sol = M.llt().solve(rhs);
+  dv = sol.head<3>();
+  du = sol.tail<3>();
+  dp.noalias() = R * v;
+  dR.noalias() = R * hat(u);
+}
+
+}  // namespace
+
+void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool record) {
+  const Robot& robot = *robot_;
+  const double ms = options_.moment_scale, ls = options_.length_scale;
+  const double lam = in.load_scale;
+  Pose X = robot.X_WB();
+  Vec3 n(x[0], x[1], x[2]);
+  Vec3 m(x[3] * ms, x[4] * ms, x[5] * ms);
+  std::array<double, kMaxBackbones> tau{};
+  std::array<Vec3, kMaxBackbones> rs;
+  for (int b = 0; b < num_mech_; ++b) {
+    tau[static_cast<size_t>(b)] = x[6 + b];
+    rs[static_cast<size_t>(b)] = backbones_[static_cast<size_t>(b)].r;
+    len_[static_cast<size_t>(b)] = 0.0;
+  }
+  const int nc = state_.num_contacts;
+  // Contact positions along the continuum part (clamped to the body).
+  std::array<double, kMaxContacts> cs{};
+  for (int k = 0; k < nc; ++k) {
+    cs[static_cast<size_t>(k)] = std::clamp(x[base_unknowns_ + 2 * k + 1] * ls, 0.0, total_length_);
+  }
+  int last_segment = static_cast<int>(segments_.size()) - 1;
+  for (int i = 0; i < robot.num_stages(); ++i) {
+    const int kind = stage_kind_[static_cast<size_t>(i)];
+    const Stage& st = robot.stage(i);
+    if (kind < 0) {
+      Pose X_AB;
+      const double* q = in.q.data() + st.q_offset;
+      switch (st.type) {
+        case StageType::kInsertion: X_AB.p = st.insertion.axis * q[0]; break;
+        case StageType::kPlanar: X_AB.p = Vec3(q[0], 0.0, q[1]); break;
+        case StageType::kWristRoll: X_AB.R = math::rot_z(q[0] / st.wrist.radius); break;
+        case StageType::kToolOffset: X_AB = st.tool.X; break;
+        case StageType::kSegment: break;
+      }
+      // The rod wrench passes the rigid stage: n_B = R^T n_A, m_B = R^T (m_A - p x n_A).
+      const Vec3 mB = X_AB.R.transpose() * (m - X_AB.p.cross(n));
+      n = X_AB.R.transpose() * n;
+      m = mB;
+      X = X * X_AB;
+      if (record) result_.X_stage[static_cast<size_t>(i)] = X;
+      continue;
+    }
+    const SegmentLayout& sg = segments_[static_cast<size_t>(kind)];
+    RodRhs rhs{&sg.kse, &sg.kbt, sg.present.data(), sg.num_present, rs.data(), tau.data(),
+               Vec3::Zero()};
+    if (options_.gravity) rhs.fe_W = options_.g_W * (sg.mass_per_length * lam);
+    Vec3 p = X.p;
+    Mat3 R = X.R;
+    Vec3 v = sg.kse_inv.cwiseProduct(n) + Vec3::UnitZ();
+    Vec3 u = sg.kbt_inv.cwiseProduct(m);
+    // Contacts in this segment, sorted by arc length.
+    std::array<int, kMaxContacts> order{};
+    int nseg = 0;
+    const double s0 = sg.s_begin, s1 = sg.s_begin + sg.length;
+    const bool is_last = kind == last_segment;
+    for (int k = 0; k < nc; ++k) {
+      const double sk = cs[static_cast<size_t>(k)];
+      const bool inside = sk >= s0 && (sk < s1 || (is_last && sk <= s1));
+      if (!inside) continue;
+      int j = nseg++;
+      while (j > 0 && cs[static_cast<size_t>(order[static_cast<size_t>(j - 1)])] > sk) {
+        order[static_cast<size_t>(j)] = order[static_cast<size_t>(j - 1)];
+        --j;
+      }
+      order[static_cast<size_t>(j)] = k;
+    }
+    int next = 0;
+    auto apply_contacts_until = [&](double s_local_end, double& s_local, bool inclusive) {
+      (void)inclusive;
+      while (next < nseg) {
+        const int k = order[static_cast<size_t>(next)];
+        const double sk = cs[static_cast<size_t>(k)] - s0;
+        if (sk > s_local_end) break;
+        // Integrate to the contact point, then apply its force as a jump in n.
+        const double hstep = sk - s_local;
+        if (hstep > 0.0) {
+          // One RK4 step of length hstep (variable step in this cell, §4.3).
+          double dl1[kMaxBackbones], dl2[kMaxBackbones], dl3[kMaxBackbones], dl4[kMaxBackbones];
+          Vec3 dp1, dv1, du1, dp2, dv2, du2, dp3, dv3, du3, dp4, dv4, du4;
+          Mat3 dR1, dR2, dR3, dR4;
+          rod_rhs(rhs, R, v, u, dp1, dR1, dv1, du1, dl1);
+          const double hh = 0.5 * hstep;
+          rod_rhs(rhs, R + hh * dR1, v + hh * dv1, u + hh * du1, dp2, dR2, dv2, du2, dl2);
+          rod_rhs(rhs, R + hh * dR2, v + hh * dv2, u + hh * du2, dp3, dR3, dv3, du3, dl3);
+          rod_rhs(rhs, R + hstep * dR3, v + hstep * dv3, u + hstep * du3, dp4, dR4, dv4, du4, dl4);
+          const double w = hstep / 6.0;
+          p += w * (dp1 + 2.0 * dp2 + 2.0 * dp3 + dp4);
+          R += w * (dR1 + 2.0 * dR2 + 2.0 * dR3 + dR4);
+          v += w * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4);
+          u += w * (du1 + 2.0 * du2 + 2.0 * du3 + du4);
+          for (int q = 0; q < sg.num_present; ++q) {
+            len_[static_cast<size_t>(sg.present[static_cast<size_t>(q)])] +=
+                w * (dl1[q] + 2.0 * dl2[q] + 2.0 * dl3[q] + dl4[q]);
+          }
+          s_local = sk;
+        }
+        ContactEval& ce = ceval_[static_cast<size_t>(k)];
+        ce.s_local = sk;
+        ce.segment = kind;
+        ce.p = p;
+        ce.t = (R * v).normalized();
+        const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
+        ce.gap = obstacle_gap(ob, p, sg.body_radius, ce.normal);
+        if (!std::isfinite(ce.gap)) ce.gap = 1.0;
+        const double lambda = x[base_unknowns_ + 2 * k];
+        n = sg.kse.cwiseProduct(v - Vec3::UnitZ());
+        n -= R.transpose() * (ce.normal * lambda);  // n+ = n- - R^T F
+        v = sg.kse_inv.cwiseProduct(n) + Vec3::UnitZ();
+        ++next;
+      }
+    };
+    double s_local = 0.0;
+    apply_contacts_until(0.0, s_local, true);
+    auto record_node = [&](int j) {
+      if (!record) return;
+      const auto idx = static_cast<size_t>(sg.node_offset + j);
+      result_.nodes[idx].p = p;
+      result_.nodes[idx].R = R;
+      result_.curvature[idx] = u;
+      result_.strain[idx] = v;
+    };
+    record_node(0);
+    for (int j = 0; j < sg.steps; ++j) {
+      const double s_end = (j + 1) * sg.h;
+      apply_contacts_until(s_end, s_local, false);
+      const double hstep = s_end - s_local;
+      if (hstep > 0.0) {
+        double dl1[kMaxBackbones], dl2[kMaxBackbones], dl3[kMaxBackbones], dl4[kMaxBackbones];
+        Vec3 dp1, dv1, du1, dp2, dv2, du2, dp3, dv3, du3, dp4, dv4, du4;
+        Mat3 dR1, dR2, dR3, dR4;
+        rod_rhs(rhs, R, v, u, dp1, dR1, dv1, du1, dl1);
+        const double hh = 0.5 * hstep;
+        rod_rhs(rhs, R + hh * dR1, v + hh * dv1, u + hh * du1, dp2, dR2, dv2, du2, dl2);
+        rod_rhs(rhs, R + hh * dR2, v + hh * dv2, u + hh * du2, dp3, dR3, dv3, du3, dl3);
+        rod_rhs(rhs, R + hstep * dR3, v + hstep * dv3, u + hstep * du3, dp4, dR4, dv4, du4, dl4);
+        const double w = hstep / 6.0;
+        p += w * (dp1 + 2.0 * dp2 + 2.0 * dp3 + dp4);
+        R += w * (dR1 + 2.0 * dR2 + 2.0 * dR3 + dR4);
+        v += w * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4);
+        u += w * (du1 + 2.0 * du2 + 2.0 * du3 + du4);
+        for (int q = 0; q < sg.num_present; ++q) {
+          len_[static_cast<size_t>(sg.present[static_cast<size_t>(q)])] +=
+              w * (dl1[q] + 2.0 * dl2[q] + 2.0 * dl3[q] + dl4[q]);
+        }
+      }
+      s_local = s_end;
+      record_node(j + 1);
+    }
+    apply_contacts_until(sg.length, s_local, true);
+    // Rod wrench after the contacts of the last cell.
+    n = sg.kse.cwiseProduct(v - Vec3::UnitZ());
+    m = sg.kbt.cwiseProduct(u);
+    // End disk: terminating backbones apply F_i = -tau_i t_i at r_i (§4.2);
+    // n+ = n- - F_i, m+ = m- - r_i x F_i.
+    for (int k = 0; k < sg.num_term; ++k) {
+      const int b = sg.term[static_cast<size_t>(k)];
+      const Vec3& r = rs[static_cast<size_t>(b)];
+      const Vec3 s = v + u.cross(r);
+      const Vec3 F = -tau[static_cast<size_t>(b)] * s.normalized();
+      n -= F;
+      m -= r.cross(F);
+    }
+    X.p = p;
+    X.R = R;
+    if (record) result_.X_stage[static_cast<size_t>(i)] = X;
+    if (kind == last_segment) {
+      // Tip: the remaining wrench equals the applied tip wrench (in the body frame).
+      const Vec3 f = R.transpose() * (in.tip_wrench_W.head<3>() * lam);
+      const Vec3 l = R.transpose() * (in.tip_wrench_W.tail<3>() * lam);
+      tip_residual_.head<3>() = n - f;
+      tip_residual_.tail<3>() = (m - l) / ms;
+    }
+  }
+  if (record) result_.tip = X;
+}
+
+// ---- Residual assembly ------------------------------------------------------------------
+
+void StaticsSolver::assemble(const StaticsInput& in, const double* x, double* r) {
+  const double ls = options_.length_scale;
+  const double lam = in.load_scale;
+  for (int i = 0; i < 6; ++i) r[i] = tip_residual_[i];
+  for (int b = 0; b < num_mech_; ++b) {
+    const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+    const int a = bl.actuator;
+    const double tau = x[6 + b];
+    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const int fm = state_.friction_mode[static_cast<size_t>(b)];
+    const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
+    double& out = r[6 + b];
+    if (bl.coupled || !force_mode) {
+      const double qa = bl.coupled ? x[6 + num_mech_ + coupled_slot_[static_cast<size_t>(a)]] * ls
+                                   : in.q[a] * lam;
+      double y;
+      if (fm == 0) {
+        y = state_.slide_prev[b];
+      } else {
+        y = bl.sign * qa + line_displacement(b, actuator_side(b, tau, fm));
+      }
+      out = (len_[static_cast<size_t>(b)] - (bl.L0 + y) * ext) / ls;
+    } else {
+      if (fm == 0) {
+        out = (len_[static_cast<size_t>(b)] - (bl.L0 + state_.slide_prev[b]) * ext) / ls;
+      } else {
+        const double f = in.force[a] * lam;
+        double tau_req = f;
+        if (fm != kFree) {
+          const double e = std::exp(friction_exponent(b));
+          const bool up = (fm == -1) == (f >= 0.0);
+          tau_req = up ? f / e : f * e;
+        }
+        out = tau - tau_req;
+      }
+    }
+  }
+  for (size_t c = 0; c < coupled_.size(); ++c) {
+    const int a = coupled_[c];
+    double& out = r[6 + num_mech_ + static_cast<int>(c)];
+    if (in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce) {
+      double sum = 0.0;
+      for (int rb : robot_->actuators()[static_cast<size_t>(a)].backbones) {
+        for (int b = 0; b < num_mech_; ++b) {
+          if (backbones_[static_cast<size_t>(b)].robot_index != rb) continue;
+          sum += backbones_[static_cast<size_t>(b)].sign *
+                 actuator_side(b, x[6 + b], state_.friction_mode[static_cast<size_t>(b)]);
+        }
+      }
+      out = sum - in.force[a] * lam;
+    } else {
+      out = x[6 + num_mech_ + static_cast<int>(c)] - in.q[a] * lam / ls;
+    }
+  }
+  for (int k = 0; k < state_.num_contacts; ++k) {
+    const ContactEval& ce = ceval_[static_cast<size_t>(k)];
+    const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
+    const double lambda = x[base_unknowns_ + 2 * k];
+    double& r1 = r[base_unknowns_ + 2 * k];
+    double& r2 = r[base_unknowns_ + 2 * k + 1];
+    r1 = ob.stiffness > 0.0 ? lambda + ob.stiffness * ce.gap : ce.gap / ls;
+    const double pin = state_.contact_pin[static_cast<size_t>(k)];
+    r2 = std::isnan(pin) ? ce.normal.dot(ce.t) : x[base_unknowns_ + 2 * k + 1] - pin;
+  }
+}
+
+void StaticsSolver::evaluate(const StaticsInput& in, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r) {
+  integrate(in, x.data(), false);
+  assemble(in, x.data(), r.data());
+  ++result_.evaluations;
+}
+
+void StaticsSolver::residual(const StaticsInput& in, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r) {
+  check_input(in);
+  const int n = num_unknowns();
+  if (x.size() != n || r.size() != n) throw InputError("plant: residual: wrong size of x or r");
+  x_.head(n) = x;
+  evaluate(in, x_.head(n), r_.head(n));
+  r = r_.head(n);
+}
+
+void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
+  const int n = num_unknowns();
+  MatX& J = state_.J;
+  // Base point: r_ at x_ is current. Algebraic columns (coupled actuator positions) need
+  // only the assembly; the others a full integration.
+  r_base_.head(n) = r_.head(n);
+  integrate(in, x_.data(), false);
+  ++result_.evaluations;
+  const int alg0 = 6 + num_mech_, alg1 = base_unknowns_;
+  for (int j = alg0; j < alg1; ++j) {
+    const double xj = x_[j];
+    const double h = options_.fd_step * std::max(1.0, std::abs(xj));
+    x_[j] = xj + h;
+    assemble(in, x_.data(), r_try_.data());
+    x_[j] = xj;
+    for (int i = 0; i < n; ++i) J(i, j) = (r_try_[i] - r_base_[i]) / h;
+  }
+  for (int j = 0; j < n; ++j) {
+    if (j >= alg0 && j < alg1) continue;
+    const double xj = x_[j];
+    const double h = options_.fd_step * std::max(1.0, std::abs(xj));
+    x_[j] = xj + h;
+    evaluate(in, x_.head(n), r_try_.head(n));
+    x_[j] = xj;
+    for (int i = 0; i < n; ++i) J(i, j) = (r_try_[i] - r_base_[i]) / h;
+  }
+  state_.jacobian_valid = true;
+  ++result_.jacobians;
+}
+
+bool StaticsSolver::run_newton(const StaticsInput& in) {
+  const int n = num_unknowns();
+  x_.head(n) = state_.x.head(n);
+  evaluate(in, x_.head(n), r_.head(n));
+  double norm = inf_norm(r_.data(), n);
+  result_.residual = norm;
+  if (norm <= options_.tolerance) return true;
+  bool fresh = false;
+  if (!state_.jacobian_valid) {
+    refresh_jacobian(in);
+    fresh = true;
+  }
+  auto factor = [&]() {
+    lu_.topLeftCorner(n, n) = state_.J.topLeftCorner(n, n);
+    lu_factor(lu_, n, piv_);
+  };
+  factor();
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    ++result_.iterations;
+    dx_.head(n) = -r_.head(n);
+    lu_solve(lu_, n, piv_, dx_.data());
+    if (!dx_.head(n).allFinite()) return false;
+    const double sq0 = sq_norm(r_.data(), n);
+    double alpha = 1.0, sq_try = 0.0;
+    bool accepted = false;
+    for (int k = 0; k < 12; ++k) {
+      x_try_.head(n) = x_.head(n) + alpha * dx_.head(n);
+      evaluate(in, x_try_.head(n), r_try_.head(n));
+      sq_try = sq_norm(r_try_.data(), n);
+      if (sq_try < (1.0 - 1e-4 * alpha) * sq0) {
+        accepted = true;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    if (!accepted) {
+      if (fresh) {
+        state_.x.head(n) = x_.head(n);
+        return false;
+      }
+      refresh_jacobian(in);
+      fresh = true;
+      factor();
+      continue;
+    }
+    // Broyden update J += (dr - J dx) dx^T / |dx|^2 (good Broyden).
+    dx_.head(n) = x_try_.head(n) - x_.head(n);
+    const double dd = dx_.head(n).squaredNorm();
+    if (dd > 0.0) {
+      r_base_.head(n) = r_try_.head(n) - r_.head(n);
+      r_base_.head(n).noalias() -= state_.J.topLeftCorner(n, n) * dx_.head(n);
+      state_.J.topLeftCorner(n, n).noalias() += (r_base_.head(n) / dd) * dx_.head(n).transpose();
+    }
+    x_.head(n) = x_try_.head(n);
+    r_.head(n) = r_try_.head(n);
+    const double norm_new = inf_norm(r_.data(), n);
+    const double rate = norm_new / norm;
+    norm = norm_new;
+    result_.residual = norm;
+    state_.x.head(n) = x_.head(n);
+    if (norm <= options_.tolerance) return true;
+    fresh = false;
+    if (rate > options_.refresh_rate) {
+      refresh_jacobian(in);
+      fresh = true;
+    }
+    factor();
+  }
+  state_.x.head(n) = x_.head(n);
+  return false;
+}
+
+// ---- Active sets ------------------------------------------------------------------------
+
+bool StaticsSolver::contact_pass(const StaticsInput& in) {
+  if (!in.obstacles || in.obstacles->empty()) {
+    if (state_.num_contacts == 0) return false;
+    state_.num_contacts = 0;
+    state_.jacobian_valid = false;
+    return true;
+  }
+  const double ls = options_.length_scale;
+  bool changed = false;
+  // Drop contacts that pull (rigid: lambda < 0; soft: lambda < 0 means a positive gap); pin
+  // contacts whose arc length left the body.
+  for (int k = 0; k < state_.num_contacts;) {
+    const int slot = base_unknowns_ + 2 * k;
+    const double lambda = state_.x[slot];
+    if (lambda < -1e-9) {
+      for (int j = k; j + 1 < state_.num_contacts; ++j) {
+        state_.x[base_unknowns_ + 2 * j] = state_.x[base_unknowns_ + 2 * j + 2];
+        state_.x[base_unknowns_ + 2 * j + 1] = state_.x[base_unknowns_ + 2 * j + 3];
+        state_.contact_obstacle[static_cast<size_t>(j)] = state_.contact_obstacle[static_cast<size_t>(j + 1)];
+        state_.contact_pin[static_cast<size_t>(j)] = state_.contact_pin[static_cast<size_t>(j + 1)];
+      }
+      --state_.num_contacts;
+      changed = true;
+      continue;
+    }
+    const double s = state_.x[slot + 1] * ls;
+    if (std::isnan(state_.contact_pin[static_cast<size_t>(k)]) && (s < 0.0 || s > total_length_)) {
+      state_.contact_pin[static_cast<size_t>(k)] = std::clamp(s, 0.0, total_length_) / ls;
+      changed = true;
+    }
+    ++k;
+  }
+  // New contacts: local minima of the gap at the nodes deeper than the tolerance and away
+  // from the contacts already held on that obstacle.
+  const int nn = static_cast<int>(result_.nodes.size());
+  for (size_t o = 0; o < in.obstacles->size(); ++o) {
+    const Obstacle& ob = (*in.obstacles)[o];
+    double best = -options_.contact_tolerance;
+    int best_node = -1;
+    double g_prev = 0.0, g_cur = 0.0;
+    Vec3 nrm;
+    for (int j = 0; j < nn; ++j) {
+      const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[static_cast<size_t>(j)])];
+      const double rho = segments_[static_cast<size_t>(seg)].body_radius;
+      const double g = obstacle_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
+      (void)g_prev;
+      (void)g_cur;
+      if (!(g < best)) continue;
+      const double sj = result_.node_s[static_cast<size_t>(j)];
+      bool near = false;
+      for (int k = 0; k < state_.num_contacts; ++k) {
+        if (state_.contact_obstacle[static_cast<size_t>(k)] != static_cast<int>(o)) continue;
+        const double sk = state_.x[base_unknowns_ + 2 * k + 1] * ls;
+        const double h = segments_[static_cast<size_t>(seg)].h;
+        if (std::abs(sk - sj) < 3.0 * h) near = true;
+      }
+      if (near) continue;
+      best = g;
+      best_node = j;
+    }
+    if (best_node >= 0 && state_.num_contacts < kMaxContacts) {
+      const int k = state_.num_contacts++;
+      state_.contact_obstacle[static_cast<size_t>(k)] = static_cast<int>(o);
+      state_.contact_pin[static_cast<size_t>(k)] = kNaN;
+      state_.x[base_unknowns_ + 2 * k] = 0.0;
+      state_.x[base_unknowns_ + 2 * k + 1] = result_.node_s[static_cast<size_t>(best_node)] / ls;
+      changed = true;
+    }
+  }
+  if (changed) state_.jacobian_valid = false;
+  return changed;
+}
+
+bool StaticsSolver::friction_pass(const StaticsInput& in) {
+  bool changed = false;
+  const double lam = in.load_scale;
+  const double ftol = 1e-9, ytol = 1e-12;
+  for (int b = 0; b < num_mech_; ++b) {
+    const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+    int& fm = state_.friction_mode[static_cast<size_t>(b)];
+    if (fm == kFree) continue;
+    if (bl.coupled) continue;  // coupled pairs slide in the direction chosen at the start
+    const int a = bl.actuator;
+    const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
+    const double tau = state_.x[6 + b];
+    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const double y_prev = state_.slide_prev[b];
+    const double hi = actuator_side(b, tau, -1), lo = actuator_side(b, tau, +1);
+    if (fm == 0) {
+      const double tau_act = force_mode ? in.force[a] * lam
+                                        : line_force_from_displacement(b, y_prev - bl.sign * in.q[a] * lam);
+      if (tau_act > std::max(hi, lo) + ftol) {
+        fm = -1;
+        changed = true;
+      } else if (tau_act < std::min(hi, lo) - ftol) {
+        fm = +1;
+        changed = true;
+      }
+    } else {
+      double y;
+      if (force_mode) {
+        y = len_[static_cast<size_t>(b)] / ext - bl.L0;
+      } else {
+        y = bl.sign * in.q[a] * lam + line_displacement(b, actuator_side(b, tau, fm));
+      }
+      if ((fm == -1 && y > y_prev + ytol) || (fm == +1 && y < y_prev - ytol)) {
+        fm = 0;
+        changed = true;
+      }
+    }
+  }
+  if (changed) state_.jacobian_valid = false;
+  return changed;
+}
+
+const StaticsResult& StaticsSolver::solve_with_active_sets(const StaticsInput& in) {
+  bool ok = false;
+  for (int round = 0; round < options_.max_active_set_rounds; ++round) {
+    ok = run_newton(in);
+    if (!ok) break;
+    integrate(in, state_.x.data(), true);  // nodes for the contact scan, lengths for friction
+    const bool c = contact_pass(in);
+    const bool f = friction_pass(in);
+    if (!c && !f) break;
+    ok = false;
+  }
+  result_.converged = ok;
+  return result_;
+}
+
+void StaticsSolver::finish(const StaticsInput& in) {
+  const double ls = options_.length_scale;
+  const double lam = in.load_scale;
+  const int n = num_unknowns();
+  integrate(in, state_.x.data(), true);
+  assemble(in, state_.x.data(), r_.data());
+  result_.residual = inf_norm(r_.data(), n);
+  result_.backbone_tension.setZero();
+  result_.backbone_actuator_force.setZero();
+  result_.backbone_length.setZero();
+  result_.backbone_slide.setZero();
+  result_.actuator_force.setZero();
+  for (int a = 0; a < robot_->num_q(); ++a) result_.actuator_position[a] = in.q[a] * lam;
+  for (int b = 0; b < num_mech_; ++b) {
+    const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+    const int a = bl.actuator;
+    const double tau = state_.x[6 + b];
+    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const int fm = state_.friction_mode[static_cast<size_t>(b)];
+    const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
+    const double y = len_[static_cast<size_t>(b)] / ext - bl.L0;
+    double tau_act;
+    if (fm == 0) {
+      tau_act = force_mode ? in.force[a] * lam
+                           : line_force_from_displacement(b, y - bl.sign * in.q[a] * lam);
+      if (!std::isfinite(tau_act) || std::abs(tau_act) > 1e299) tau_act = tau;
+    } else {
+      tau_act = actuator_side(b, tau, fm);
+    }
+    const auto k = static_cast<Eigen::Index>(bl.robot_index);
+    result_.backbone_tension[k] = tau;
+    result_.backbone_actuator_force[k] = tau_act;
+    result_.backbone_length[k] = len_[static_cast<size_t>(b)];
+    result_.backbone_slide[k] = y;
+    result_.actuator_force[a] += bl.sign * tau_act;
+    if (bl.coupled) {
+      result_.actuator_position[a] = state_.x[6 + num_mech_ + coupled_slot_[static_cast<size_t>(a)]] * ls;
+    } else if (force_mode) {
+      result_.actuator_position[a] = bl.sign * (y - line_displacement(b, tau_act));
+    }
+    state_.slide_prev[b] = y;
+  }
+  // Bend of each backbone inside the robot (for the disk friction of the next solve).
+  state_.bend_angle.setZero();
+  for (const SegmentLayout& sg : segments_) {
+    double bend = 0.0;
+    for (int j = 0; j < sg.steps; ++j) {
+      const Vec3& u0 = result_.curvature[static_cast<size_t>(sg.node_offset + j)];
+      const Vec3& u1 = result_.curvature[static_cast<size_t>(sg.node_offset + j + 1)];
+      bend += 0.5 * sg.h * (u0.head<2>().norm() + u1.head<2>().norm());
+    }
+    for (int k = 0; k < sg.num_present; ++k) state_.bend_angle[sg.present[static_cast<size_t>(k)]] += bend;
+  }
+  result_.contacts.clear();
+  for (int k = 0; k < state_.num_contacts; ++k) {
+    const ContactEval& ce = ceval_[static_cast<size_t>(k)];
+    ContactResult c;
+    c.obstacle = state_.contact_obstacle[static_cast<size_t>(k)];
+    c.stage = segments_[static_cast<size_t>(ce.segment)].stage;
+    c.sigma = ce.s_local;
+    c.p_W = ce.p;
+    c.force_W = ce.normal * state_.x[base_unknowns_ + 2 * k];
+    c.gap = ce.gap;
+    result_.contacts.push_back(c);
+  }
+  state_.initialized = true;
+}
+
+const StaticsResult& StaticsSolver::solve(const StaticsInput& in) {
+  check_input(in);
+  if (!state_.initialized) return solve_cold(in);
+  const int num_obstacles = in.obstacles ? static_cast<int>(in.obstacles->size()) : 0;
+  for (int k = 0; k < state_.num_contacts; ++k) {
+    if (state_.contact_obstacle[static_cast<size_t>(k)] >= num_obstacles) {
+      state_.num_contacts = 0;  // the environment changed: find the contacts again
+      state_.jacobian_valid = false;
+      break;
+    }
+  }
+  result_.iterations = result_.evaluations = result_.jacobians = 0;
+  cont_input_ = in;
+  cont_input_.load_scale = 1.0;
+  solve_with_active_sets(cont_input_);
+  if (!result_.converged) {
+    // Fall back to continuation from the last equilibrium is not possible without the
+    // path; restart from the straight robot.
+    const int it = result_.iterations, ev = result_.evaluations, jac = result_.jacobians;
+    solve_cold(in);
+    result_.iterations += it;
+    result_.evaluations += ev;
+    result_.jacobians += jac;
+    return result_;
+  }
+  finish(cont_input_);
+  return result_;
+}
+
+const StaticsResult& StaticsSolver::solve_cold(const StaticsInput& in) {
+  check_input(in);
+  reset();
+  result_.iterations = result_.evaluations = result_.jacobians = 0;
+  cont_input_ = in;
+  const bool friction = options_.line_friction || options_.disk_friction;
+  double done = 0.0, step = 1.0;
+  const double min_step = 1.0 / options_.max_continuation_steps;
+  bool ok = true;
+  while (done < 1.0) {
+    const double lam = std::min(1.0, done + step);
+    cont_input_.load_scale = lam;
+    saved_state_ = state_;
+    solve_with_active_sets(cont_input_);
+    if (result_.converged) {
+      done = lam;
+      step = std::min(1.0, 2.0 * step);
+    } else {
+      state_ = saved_state_;
+      step *= 0.5;
+      if (step < min_step) {
+        ok = false;
+        break;
+      }
+    }
+  }
+  if (ok && friction) {
+    // Friction with the history of a monotone move from the straight robot: every line slid
+    // in the direction it ended up displaced.
+    finish(cont_input_);
+    for (int b = 0; b < num_mech_; ++b) {
+      const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+      if (bl.mu <= 0.0) continue;
+      const double y = state_.slide_prev[b];
+      state_.friction_mode[static_cast<size_t>(b)] = y < 0.0 ? -1 : +1;
+      state_.slide_prev[b] = 0.0;
+    }
+    state_.jacobian_valid = false;
+    solve_with_active_sets(cont_input_);
+    ok = result_.converged;
+  }
+  result_.converged = ok;
+  finish(cont_input_);
+  result_.converged = ok && result_.residual <= options_.tolerance;
+  return result_;
+}
+
+void StaticsSolver::section_forces(std::vector<Vec3>& out) const {
+  out.clear();
+  for (const SegmentLayout& sg : segments_) {
+    for (int j = 0; j <= sg.steps; ++j) {
+      const auto idx = static_cast<size_t>(sg.node_offset + j);
+      const Mat3& R = result_.nodes[idx].R;
+      const Vec3& u = result_.curvature[idx];
+      const Vec3& v = result_.strain[idx];
+      Vec3 n = R * sg.kse.cwiseProduct(v - Vec3::UnitZ());
+      for (int k = 0; k < sg.num_present; ++k) {
+        const int b = sg.present[static_cast<size_t>(k)];
+        const Vec3 t = (v + u.cross(backbones_[static_cast<size_t>(b)].r)).normalized();
+        n += state_.x[6 + b] * (R * t);
+      }
+      out.push_back(n);
+    }
+  }
+}
+
+}  // namespace tendril::sim
