@@ -1,0 +1,357 @@
+// Runs the `tendril` binary and checks the command-line contract of INTERFACES.md: exit status
+// 2 and one `tendril: error: <what> (<where>)` line for bad input, and the JSON fields and sizes.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tendril/model/loader.hpp"
+
+namespace {
+
+using Json = nlohmann::json;
+
+struct Result {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs `tendril args...` without a shell; stdout and stderr are captured separately.
+Result run_tendril(const std::vector<std::string>& args) {
+  char out_path[] = "/tmp/tendril_cli_test_out_XXXXXX";
+  char err_path[] = "/tmp/tendril_cli_test_err_XXXXXX";
+  const int out_fd = mkstemp(out_path);
+  const int err_fd = mkstemp(err_path);
+  Result result;
+  if (out_fd < 0 || err_fd < 0) return result;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(out_fd, STDOUT_FILENO);
+    dup2(err_fd, STDERR_FILENO);
+    std::vector<char*> argv;
+    std::string binary = TENDRIL_BINARY;
+    argv.push_back(binary.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(binary.c_str(), argv.data());
+    _exit(127);
+  }
+  int wstatus = 0;
+  waitpid(pid, &wstatus, 0);
+  close(out_fd);
+  close(err_fd);
+  result.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1;
+  result.out = read_file(out_path);
+  result.err = read_file(err_path);
+  std::remove(out_path);
+  std::remove(err_path);
+  return result;
+}
+
+/// Psi of a robot as "v1,v2,..." with 17 significant digits.
+std::string psi_text(const tendril::VecX& psi) {
+  std::ostringstream s;
+  s.precision(17);
+  for (Eigen::Index i = 0; i < psi.size(); ++i) s << (i > 0 ? "," : "") << psi[i];
+  return s.str();
+}
+
+/// A bent configuration of the preset: every segment at theta = 60 deg, delta = 30 deg.
+tendril::VecX bent_psi(const tendril::model::Robot& robot) {
+  tendril::VecX psi = robot.psi_home();
+  for (int s : robot.segment_stages()) {
+    psi[robot.stage(s).psi_offset] = std::numbers::pi / 3.0;
+    psi[robot.stage(s).psi_offset + 1] = std::numbers::pi / 6.0;
+  }
+  return psi;
+}
+
+/// A bad-input failure: status 2 and exactly one line "tendril: error: <what> (<where>)".
+void expect_input_error(const Result& r) {
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("tendril: error: ", 0), 0u) << r.err;
+  ASSERT_FALSE(r.err.empty());
+  EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "more than one line: " << r.err;
+  EXPECT_EQ(r.err.substr(r.err.size() - 2), ")\n") << r.err;
+  EXPECT_NE(r.err.find(" ("), std::string::npos) << r.err;
+}
+
+Json parse_json(const Result& r) {
+  EXPECT_EQ(r.status, 0) << r.err;
+  Json j = Json::parse(r.out, nullptr, /*allow_exceptions=*/false);
+  EXPECT_FALSE(j.is_discarded()) << r.out;
+  return j;
+}
+
+void expect_matrix(const Json& m, size_t rows, size_t cols, const std::string& what) {
+  ASSERT_TRUE(m.is_array()) << what;
+  ASSERT_EQ(m.size(), rows) << what;
+  for (const Json& row : m) {
+    ASSERT_TRUE(row.is_array()) << what;
+    EXPECT_EQ(row.size(), cols) << what;
+    for (const Json& v : row) EXPECT_TRUE(v.is_number()) << what << ": " << v;
+  }
+}
+
+TEST(CliHelp, EveryCommandHasHelpAndExitsZero) {
+  const Result top = run_tendril({"--help"});
+  EXPECT_EQ(top.status, 0);
+  for (const char* cmd : {"robots", "robot", "fk", "bench"}) {
+    EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd << " missing from --help";
+  }
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"robots", "--help"},
+                                             {"robot", "show", "--help"},
+                                             {"fk", "--help"}}) {
+    const Result r = run_tendril(args);
+    EXPECT_EQ(r.status, 0) << args[0];
+    EXPECT_NE(r.out.find("--json"), std::string::npos) << args[0];
+  }
+}
+
+TEST(CliErrors, UnknownFlagIsBadInput) {
+  const Result r = run_tendril({"robots", "--no-such-flag"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--no-such-flag"), std::string::npos) << r.err;
+}
+
+TEST(CliErrors, MissingSubcommandIsBadInput) { expect_input_error(run_tendril({})); }
+
+TEST(CliRobots, JsonListsEveryBuiltInPreset) {
+  const Json j = parse_json(run_tendril({"robots", "--json"}));
+  ASSERT_TRUE(j.contains("robots"));
+  std::vector<std::string> names;
+  for (const Json& r : j["robots"]) {
+    names.push_back(r.at("name").get<std::string>());
+    EXPECT_FALSE(r.at("summary").get<std::string>().empty()) << names.back();
+  }
+  EXPECT_EQ(names, tendril::model::builtin_robot_names());
+  for (const char* preset : {"bajo3seg", "probe1seg", "turbt", "transnasal", "irep"}) {
+    EXPECT_NE(std::find(names.begin(), names.end(), preset), names.end()) << preset;
+  }
+}
+
+TEST(CliRobots, HumanOutputIsATableWithEveryPreset) {
+  const Result r = run_tendril({"robots"});
+  EXPECT_EQ(r.status, 0);
+  for (const std::string& name : tendril::model::builtin_robot_names()) {
+    EXPECT_NE(r.out.find("\n" + name + " "), std::string::npos) << name << "\n" << r.out;
+  }
+}
+
+TEST(CliRobotShow, JsonMatchesTheLoadedDescription) {
+  for (const std::string& name : tendril::model::builtin_robot_names()) {
+    const tendril::model::Robot robot = tendril::model::builtin_robot(name);
+    const Json j = parse_json(run_tendril({"robot", "show", name, "--json"}));
+    EXPECT_EQ(j.at("name"), name);
+    EXPECT_EQ(j.at("psi_names").get<std::vector<std::string>>(), robot.psi_names()) << name;
+    EXPECT_EQ(j.at("q_names").get<std::vector<std::string>>(), robot.q_names()) << name;
+    ASSERT_EQ(j.at("stages").size(), static_cast<size_t>(robot.num_stages())) << name;
+    for (int i = 0; i < robot.num_stages(); ++i) {
+      const Json& stage = j["stages"][static_cast<size_t>(i)];
+      EXPECT_EQ(stage.at("name"), robot.stage(i).name);
+      EXPECT_EQ(stage.at("type"), tendril::model::stage_type_name(robot.stage(i).type));
+      if (robot.stage(i).type == tendril::model::StageType::kSegment) {
+        EXPECT_EQ(stage.at("length").get<double>(), robot.stage(i).segment.length);
+        EXPECT_EQ(stage.at("backbone_angles").size(),
+                  robot.stage(i).segment.backbone_angles.size());
+        EXPECT_TRUE(stage.at("primary").contains("E"));
+        EXPECT_TRUE(stage.at("secondary").contains("od"));
+      }
+    }
+  }
+}
+
+TEST(CliRobotShow, UnknownRobotIsBadInputNamingIt) {
+  const Result r = run_tendril({"robot", "show", "no_such_robot_xyz"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("no_such_robot_xyz"), std::string::npos) << r.err;
+}
+
+TEST(CliFk, UnknownRobotIsBadInputNamingIt) {
+  const Result r = run_tendril({"fk", "no_such_robot_xyz", "--psi", "1,0"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("no_such_robot_xyz"), std::string::npos) << r.err;
+}
+
+TEST(CliFk, WrongLengthPsiIsBadInputNamingTheCount) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const tendril::VecX psi = robot.psi_home();
+  const int n = robot.num_psi();
+  const Result r = run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi.head(n - 1))});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--psi"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("expected " + std::to_string(n)), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("got " + std::to_string(n - 1)), std::string::npos) << r.err;
+}
+
+TEST(CliFk, NonFiniteOrMalformedPsiIsBadInputNamingTheElement) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  for (const char* bad : {"nan", "NaN", "inf", "-inf", "abc", "1.0x", ""}) {
+    std::vector<std::string> values(static_cast<size_t>(robot.num_psi()), "0");
+    values[1] = bad;
+    std::string text;
+    for (size_t i = 0; i < values.size(); ++i) text += (i > 0 ? "," : "") + values[i];
+    const Result r = run_tendril({"fk", "bajo3seg", "--psi", text});
+    expect_input_error(r);
+    EXPECT_NE(r.err.find("--psi"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("element 2"), std::string::npos) << bad << ": " << r.err;
+  }
+}
+
+TEST(CliFk, JsonHasTheInterfaceFieldsWithTheirSizes) {
+  for (const std::string& name : tendril::model::builtin_robot_names()) {
+    const tendril::model::Robot robot = tendril::model::builtin_robot(name);
+    const size_t n = static_cast<size_t>(robot.num_psi());
+    const size_t m = static_cast<size_t>(robot.num_q());
+    const Json j = parse_json(
+        run_tendril({"fk", name, "--psi", psi_text(bent_psi(robot)), "--samples", "7", "--json"}));
+    EXPECT_EQ(j.at("robot"), name);
+    EXPECT_EQ(j.at("psi").size(), n);
+    EXPECT_EQ(j.at("q").size(), m);
+    ASSERT_EQ(j.at("tip").at("p").size(), 3u);
+    expect_matrix(j["tip"].at("R"), 3, 3, name + " tip.R");
+    expect_matrix(j.at("J_task"), 6, n, name + " J_task");
+    expect_matrix(j.at("J_joint"), m, n, name + " J_joint");
+    ASSERT_EQ(j.at("frames").size(), static_cast<size_t>(robot.num_stages()));
+    for (int i = 0; i < robot.num_stages(); ++i) {
+      const Json& frame = j["frames"][static_cast<size_t>(i)];
+      EXPECT_EQ(frame.at("name"), robot.stage(i).name + ".end");
+      EXPECT_EQ(frame.at("p").size(), 3u);
+      expect_matrix(frame.at("R"), 3, 3, name + " frame R");
+    }
+    // The tip is the last frame of the chain.
+    EXPECT_EQ(j["frames"].back().at("p"), j["tip"]["p"]) << name;
+    EXPECT_EQ(j["frames"].back().at("R"), j["tip"]["R"]) << name;
+    // The centreline has every sample of every segment (7 per segment, consecutive segments
+    // sharing a disk) and ends where the chain ends.
+    const Json& shape = j.at("shape");
+    expect_matrix(shape, shape.size(), 3, name + " shape");
+    EXPECT_GE(shape.size(), 6u * static_cast<size_t>(robot.num_segments()) + 1u) << name;
+    for (size_t k = 0; k < 3; ++k) {
+      EXPECT_NEAR(shape.back()[k].get<double>(), j["frames"].back()["p"][k].get<double>(), 1e-12)
+          << name;
+    }
+  }
+}
+
+TEST(CliFk, TipRotationIsOrthonormal) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const Json j = parse_json(
+      run_tendril({"fk", "bajo3seg", "--psi", psi_text(bent_psi(robot)), "--json"}));
+  const Json& R = j["tip"]["R"];
+  for (size_t a = 0; a < 3; ++a) {
+    for (size_t b = 0; b < 3; ++b) {
+      double dot = 0.0;
+      for (size_t k = 0; k < 3; ++k) dot += R[k][a].get<double>() * R[k][b].get<double>();
+      EXPECT_NEAR(dot, a == b ? 1.0 : 0.0, 1e-12) << a << "," << b;
+    }
+  }
+}
+
+TEST(CliFk, JsonPsiRoundTripsEveryDouble) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  tendril::VecX psi = bent_psi(robot);
+  psi[robot.stage(robot.segment_stages()[0]).psi_offset] = 1.2345678901234567;
+  psi[robot.stage(robot.segment_stages()[0]).psi_offset + 1] = 0.1 + 0.2;  // not 0.3
+  const Json j = parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi), "--json"}));
+  for (Eigen::Index i = 0; i < psi.size(); ++i) {
+    EXPECT_EQ(j["psi"][static_cast<size_t>(i)].get<double>(), psi[i]) << i;
+  }
+}
+
+TEST(CliFk, DegreesGiveTheSamePoseAsRadians) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const tendril::VecX psi = bent_psi(robot);
+  tendril::VecX psi_deg = psi;
+  for (int s : robot.segment_stages()) {
+    psi_deg.segment(robot.stage(s).psi_offset, 2) *= 180.0 / std::numbers::pi;
+  }
+  const Json rad = parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi), "--json"}));
+  const Json deg = parse_json(
+      run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi_deg), "--deg", "--json"}));
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(deg["tip"]["p"][k].get<double>(), rad["tip"]["p"][k].get<double>(), 1e-15);
+  }
+  for (size_t i = 0; i < static_cast<size_t>(psi.size()); ++i) {
+    EXPECT_NEAR(deg["psi"][i].get<double>(), rad["psi"][i].get<double>(), 1e-15) << i;
+  }
+}
+
+TEST(CliFk, ContactAtTheSegmentBaseLeavesThePoseUnchanged) {
+  // II.29-II.30 reduce to the unconstrained model at sigma = 0.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const std::string seg = robot.stage(robot.segment_stages()[1]).name;
+  const std::string psi = psi_text(bent_psi(robot));
+  const Json free = parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi, "--json"}));
+  const Json contact = parse_json(
+      run_tendril({"fk", "bajo3seg", "--psi", psi, "--contact", seg + ":0", "--json"}));
+  for (size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(contact["tip"]["p"][k].get<double>(), free["tip"]["p"][k].get<double>(), 1e-12);
+  }
+}
+
+TEST(CliFk, BadContactIsBadInputNamingIt) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const std::string psi = psi_text(bent_psi(robot));
+  const std::string seg = robot.stage(robot.segment_stages()[1]).name;
+  for (const std::string& spec : {std::string("seg99:0.01"), seg + ":1.0", seg + ":-0.001",
+                                  seg + ":abc", std::string("nocolon")}) {
+    const Result r = run_tendril({"fk", "bajo3seg", "--psi", psi, "--contact", spec});
+    expect_input_error(r);
+    EXPECT_NE(r.err.find(spec), std::string::npos) << spec << ": " << r.err;
+  }
+}
+
+TEST(CliFk, HumanOutputNamesEveryCoordinate) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const Result r = run_tendril({"fk", "bajo3seg", "--psi", psi_text(bent_psi(robot))});
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const std::string& name : robot.psi_names()) {
+    EXPECT_NE(r.out.find(name), std::string::npos) << name;
+  }
+}
+
+#if TENDRIL_HAS_BENCH
+TEST(CliBench, FilterMatchingNothingIsBadInput) {
+  const Result r = run_tendril({"bench", "--filter", "^no_such_benchmark$", "--json"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--filter"), std::string::npos) << r.err;
+}
+
+TEST(CliBench, JsonReportsCpuCoresAndNamedBenchmarks) {
+  const Json j = parse_json(
+      run_tendril({"bench", "--min-time", "0.001", "--repetitions", "1", "--json"}));
+  EXPECT_FALSE(j.at("cpu").get<std::string>().empty());
+  EXPECT_GE(j.at("cores").get<int>(), 1);
+  ASSERT_TRUE(j.at("benchmarks").is_array());
+  for (const Json& b : j["benchmarks"]) {
+    const std::string name = b.at("name").get<std::string>();
+    // <layer>.<robot>.<what>
+    EXPECT_EQ(std::count(name.begin(), name.end(), '.'), 2) << name;
+    EXPECT_GT(b.at("median_ns").get<double>(), 0.0) << name;
+    EXPECT_TRUE(b.contains("allocations_per_call")) << name;
+  }
+}
+#endif
+
+}  // namespace
