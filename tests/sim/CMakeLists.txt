@@ -1,0 +1,2 @@
+tendril_test(sim_statics_test SOURCES statics_test.cpp DEPS tendril::sim tendril::kinematics)
+tendril_test(sim_contact_test SOURCES contact_test.cpp DEPS tendril::sim tendril::kinematics)

@@ -1,0 +1,110 @@
+// Body contact (§4.4 item 6): a rigid sphere met by segment 2 of bajo3seg while it bends.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "tendril/kinematics/chain.hpp"
+#include "tendril/kinematics/segment.hpp"
+#include "tendril/model/loader.hpp"
+#include "tendril/sim/statics.hpp"
+
+namespace tendril::sim {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct SweepResult {
+  double first_theta = 0.0;
+  double first_sigma = -1.0;
+  int first_stage = -1;
+  double worst_penetration = 0.0;
+  double proximal_motion = 0.0;
+  double sigma0 = 0.0;
+  double L2 = 0.0;
+  bool all_converged = true;
+};
+
+double kEnd = 65.0;  // last commanded theta2 [deg]
+SweepResult sweep(const StaticsOptions& options) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const int seg2 = robot.stage_index("seg2");
+  kinematics::Workspace ws(robot);
+  StaticsSolver solver(robot, options);
+  const double L2 = robot.stage(seg2).segment.length;
+  const double sigma0 = 0.6 * L2;
+  const double theta_touch = 70.0 * kDeg;
+  // Sphere tangent to the CC shape at theta2 = 70 deg, sigma0, on the side segment 2 bends to.
+  VecX psi = robot.psi_home();
+  psi[robot.psi_index("seg2.theta")] = theta_touch;
+  kinematics::forward_kinematics(robot, ws, psi);
+  const Pose X_c = kinematics::stage_base_frame(robot, ws, seg2) *
+                   kinematics::segment_frame_at(L2, theta_touch, 0.0, sigma0);
+  const double rho = robot.stage(seg2).segment.pitch_radius + robot.stage(seg2).segment.secondary.od;
+  const double Rs = 0.005;
+  std::vector<Obstacle> obstacles(1);
+  obstacles[0].kind = ObstacleKind::kSphere;
+  obstacles[0].radius = Rs;
+  obstacles[0].center = X_c.p + (rho + Rs) * X_c.R.col(0);
+  StaticsInput in = solver.make_input();
+  in.obstacles = &obstacles;
+  SweepResult out;
+  out.sigma0 = sigma0;
+  out.L2 = L2;
+  std::vector<Vec3> at_contact;
+  double contact_sigma = 0.0;
+  for (double th = 90.0; th >= kEnd - 1e-9; th -= 0.5) {
+    psi[robot.psi_index("seg2.theta")] = th * kDeg;
+    in.q = kinematics::inverse_position(robot, ws, psi);
+    const StaticsResult& r = solver.solve(in);
+    out.all_converged = out.all_converged && r.converged;
+    Vec3 nrm;
+    for (size_t j = 0; j < r.nodes.size(); ++j) {
+      const double g = obstacle_gap(obstacles[0], r.nodes[j].p, rho, nrm);
+      out.worst_penetration = std::max(out.worst_penetration, -g);
+    }
+    for (const ContactResult& c : r.contacts) {
+      out.worst_penetration = std::max(out.worst_penetration, -c.gap);
+    }
+    if (!r.contacts.empty() && out.first_sigma < 0.0) {
+      out.first_theta = th;
+      out.first_sigma = r.contacts[0].sigma;
+      out.first_stage = r.contacts[0].stage;
+      contact_sigma = r.contacts[0].sigma;
+      for (size_t j = 0; j < r.nodes.size(); ++j) {
+        if (r.node_stage[j] == seg2 &&
+            r.node_s[j] - robot.stage(0).segment.length <= contact_sigma) {
+          at_contact.push_back(r.nodes[j].p);
+        }
+      }
+    } else if (out.first_sigma >= 0.0) {
+      int k = 0;
+      for (size_t j = 0; j < r.nodes.size(); ++j) {
+        if (r.node_stage[j] == seg2 &&
+            r.node_s[j] - robot.stage(0).segment.length <= contact_sigma) {
+          out.proximal_motion = std::max(out.proximal_motion, (r.nodes[j].p - at_contact[static_cast<size_t>(k++)]).norm());
+        }
+      }
+    }
+  }
+  return out;
+}
+
+TEST(PlantContact, SphereOnSegmentTwoFoundAtTheRightArcLengthWithoutPenetration) {
+  // Bending continues 5 deg past the touch (70 -> 65 deg); docs/plant.md lists longer sweeps.
+  kEnd = 65.0;
+  const SweepResult s = sweep(StaticsOptions::ideal());
+  EXPECT_TRUE(s.all_converged);
+  ASSERT_GE(s.first_sigma, 0.0) << "no contact found";
+  EXPECT_EQ(s.first_stage, 1);
+  EXPECT_NEAR(s.first_theta, 70.0, 1.0);
+  EXPECT_NEAR(s.first_sigma, s.sigma0, 0.03 * s.L2);
+  EXPECT_LE(s.worst_penetration, 1e-6);
+  // Stiff backbones: the part proximal to the contact stays where it was at contact.
+  EXPECT_LT(s.proximal_motion, 0.02 * s.first_sigma);
+  RecordProperty("proximal_motion_m", std::to_string(s.proximal_motion));
+}
+
+}  // namespace
+}  // namespace tendril::sim
