@@ -42,9 +42,21 @@ void scaled_jacobians(const Robot& robot, StaticsWorkspace& sws, const Eigen::Re
   }
 }
 
-// Solves J_joint_scaled^T tau = rhs_scaled for the minimum-norm tau.
+// Solves J_joint_scaled^T tau = rhs_scaled for the minimum-norm tau. The rows of passive
+// segments are reacted by the environment: their columns are dropped (identity in the normal
+// matrix, zero right-hand side), so they neither constrain nor receive actuator force.
 void solve_tau(StaticsWorkspace& sws) {
+  for (const SegmentEnergyModel& seg : sws.segments) {
+    if (!seg.passive) continue;
+    sws.J_joint_scaled.middleCols<2>(seg.theta_index).setZero();
+    sws.rhs_scaled.segment<2>(seg.theta_index).setZero();
+  }
   sws.normal.noalias() = sws.J_joint_scaled.transpose() * sws.J_joint_scaled;
+  for (const SegmentEnergyModel& seg : sws.segments) {
+    if (!seg.passive) continue;
+    sws.normal(seg.theta_index, seg.theta_index) = 1.0;
+    sws.normal(seg.theta_index + 1, seg.theta_index + 1) = 1.0;
+  }
   sws.llt.compute(sws.normal);
   bool ok = sws.llt.info() == Eigen::Success;
   if (ok) {
@@ -120,6 +132,10 @@ const MatX& actuation_force_jacobian(const Robot& robot, StaticsWorkspace& sws,
   sws.J_tau_psi.setZero();
   for (const SegmentEnergyModel& seg : sws.segments) {
     const int it = seg.theta_index, id = it + 1;
+    if (seg.passive) {  // dropped rows and columns (solve_tau)
+      sws.scratch_nn.middleRows<2>(it).setZero();
+      continue;
+    }
     const double delta = psi[id];
     sws.scratch_m.setZero();  // dJ y
     double dJt_tau_theta = 0.0, dJt_tau_delta = 0.0;

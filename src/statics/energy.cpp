@@ -47,6 +47,7 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
     m.theta_index = st.psi_offset;
     m.length = st.segment.length;
     m.EI_primary = st.segment.primary.E * st.segment.primary.second_moment();
+    m.passive = st.segment.passive;
     model_of_stage[static_cast<size_t>(s)] = static_cast<int>(segments.size());
     segments.push_back(std::move(m));
   }

@@ -54,7 +54,8 @@ const WrenchEstimate& estimate_wrench(const Robot& robot, StaticsWorkspace& sws,
     throw InputError("lambda: expected " + std::to_string(robot.num_q()) +
                      " force deviations or none, got " + std::to_string(lambda.size()));
   }
-  const int s = 2 * static_cast<int>(sws.segments.size());
+  int s = 0;
+  for (const SegmentEnergyModel& seg : sws.segments) s += seg.passive ? 0 : 2;
   if (s > kMaxSensedCoordinates) {
     throw InputError("wrench estimation: robot '" + robot.name() + "' has more than " +
                      std::to_string(kMaxSensedCoordinates / 2) + " segments");
@@ -77,14 +78,15 @@ const WrenchEstimate& estimate_wrench(const Robot& robot, StaticsWorkspace& sws,
   if (lambda.size() != 0) sws.scratch_m -= lambda;
   sws.A_sensed.resize(6, s);
   sws.f_sensed.resize(s);
-  for (int k = 0; k < static_cast<int>(sws.segments.size()); ++k) {
-    const int it = sws.segments[static_cast<size_t>(k)].theta_index;
-    for (int c = 0; c < 2; ++c) {
-      const int j = it + c;
-      sws.f_sensed[2 * k + c] = sws.grad_U[j] - sws.kin.J_joint.col(j).dot(sws.scratch_m);
-      sws.A_sensed.block<3, 1>(0, 2 * k + c) = sws.kin.J_task.block<3, 1>(0, j);
+  int col = 0;
+  for (const SegmentEnergyModel& seg : sws.segments) {
+    if (seg.passive) continue;  // reacted by the environment, not seen by load cells
+    for (int c = 0; c < 2; ++c, ++col) {
+      const int j = seg.theta_index + c;
+      sws.f_sensed[col] = sws.grad_U[j] - sws.kin.J_joint.col(j).dot(sws.scratch_m);
+      sws.A_sensed.block<3, 1>(0, col) = sws.kin.J_task.block<3, 1>(0, j);
       // Scaled coordinates w~ = [f; m / l_c]: J^T w = (T^-1 J)^T w~, T^-1 = diag(1, 1, 1, l_c...).
-      sws.A_sensed.block<3, 1>(3, 2 * k + c) = l_c * sws.kin.J_task.block<3, 1>(3, j);
+      sws.A_sensed.block<3, 1>(3, col) = l_c * sws.kin.J_task.block<3, 1>(3, j);
     }
   }
 

@@ -37,6 +37,9 @@ struct SegmentEnergyModel {
   int theta_index = 0;     ///< index of theta in Psi (delta is theta_index + 1)
   double length = 0.0;     ///< L [m]
   double EI_primary = 0.0; ///< [N m^2]
+  /// A passive segment is held by its environment (its shape is measured, Ch. VI): its
+  /// generalised forces are not balanced by the actuators nor seen by the load cells.
+  bool passive = false;
   std::vector<CrossingBackbone> backbones;  ///< secondary backbones that carry energy
   std::vector<SegmentDriver> drivers;       ///< actuators whose q depends on this segment
 };

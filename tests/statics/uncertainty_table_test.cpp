@@ -1,0 +1,176 @@
+// Uncertainty look-up table (V.14): interpolation, building from samples, files.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "statics_test_util.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/statics/uncertainty_table.hpp"
+#include "tendril/testing/alloc_counter.hpp"
+
+namespace tendril::test {
+namespace {
+
+using statics::MotionDirection;
+using statics::UncertaintyGrid;
+using statics::UncertaintyTable;
+
+// A bilinear function of (theta, delta) per value; bilinear interpolation reproduces it.
+Eigen::Vector3d bilinear(double theta, double delta) {
+  return Eigen::Vector3d(0.1 + 0.3 * theta - 0.2 * delta + 0.5 * theta * delta,
+                         -0.4 + 0.1 * theta + 0.7 * theta * delta, 2.0 * delta);
+}
+
+double node_theta(const UncertaintyGrid& g, int i) {
+  return g.theta_min + (g.theta_max - g.theta_min) * i / g.theta_cells;
+}
+double node_delta(const UncertaintyGrid& g, int j) {
+  return g.delta_min + (g.delta_max - g.delta_min) * j / g.delta_cells;
+}
+
+UncertaintyTable filled_table() {
+  UncertaintyGrid g;
+  UncertaintyTable t(g, 3, "seg1");
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      const Eigen::Vector3d v = bilinear(node_theta(g, i), node_delta(g, j));
+      t.set_node(MotionDirection::kBending, i, j, v);
+      t.set_node(MotionDirection::kStraightening, i, j, -v);
+    }
+  }
+  return t;
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("tendril_statics_" + name)).string();
+}
+
+TEST(UncertaintyTable, DefaultGridIsTheReferenceFiveDegreeGrid) {
+  const UncertaintyGrid g;
+  EXPECT_EQ(g.delta_cells, 36);
+  EXPECT_EQ(g.theta_cells, 18);
+  EXPECT_NEAR((g.delta_max - g.delta_min) / g.delta_cells, 5.0 * kPi / 180.0, 1e-15);
+  EXPECT_NEAR((g.theta_max - g.theta_min) / g.theta_cells, 5.0 * kPi / 180.0, 1e-15);
+}
+
+TEST(UncertaintyTable, ExactAtNodesAndBilinearBetween) {
+  const UncertaintyTable t = filled_table();
+  const UncertaintyGrid& g = t.grid();
+  Eigen::VectorXd out(3);
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      t.lookup(MotionDirection::kBending, node_theta(g, i), node_delta(g, j), out);
+      EXPECT_LE((out - t.node(MotionDirection::kBending, i, j)).norm(), 1e-15);
+    }
+  }
+  std::mt19937_64 rng(101);
+  std::uniform_real_distribution<double> ut(g.theta_min, g.theta_max), ud(g.delta_min, g.delta_max);
+  for (int c = 0; c < 1000; ++c) {
+    const double th = ut(rng), de = ud(rng);
+    t.lookup(MotionDirection::kBending, th, de, out);
+    EXPECT_LE((out - bilinear(th, de)).norm(), 1e-12);
+    t.lookup(MotionDirection::kStraightening, th, de, out);
+    EXPECT_LE((out + bilinear(th, de)).norm(), 1e-12);  // one table per direction
+  }
+  // A non-bilinear node pattern: the cell centre is the mean of its four corners.
+  UncertaintyTable s(g, 1);
+  s.set_node(MotionDirection::kBending, 3, 4, VecX::Constant(1, 4.0));
+  Eigen::VectorXd one(1);
+  s.lookup(MotionDirection::kBending, 0.5 * (node_theta(g, 3) + node_theta(g, 4)),
+           0.5 * (node_delta(g, 4) + node_delta(g, 5)), one);
+  EXPECT_NEAR(one[0], 1.0, 1e-15);
+  // Outside the grid: the edge value.
+  t.lookup(MotionDirection::kBending, -1.0, 0.0, out);
+  EXPECT_LE((out - bilinear(g.theta_min, 0.0)).norm(), 1e-12);
+}
+
+TEST(UncertaintyTable, RoundTripsThroughItsFile) {
+  const UncertaintyTable t = filled_table();
+  const std::string path = temp_path("roundtrip.json");
+  t.save(path);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp." + std::to_string(::getpid())));
+  const UncertaintyTable r = UncertaintyTable::load(path);
+  EXPECT_EQ(r.segment(), "seg1");
+  EXPECT_EQ(r.num_values(), 3);
+  for (MotionDirection d : {MotionDirection::kBending, MotionDirection::kStraightening}) {
+    for (int i = 0; i < t.grid().theta_nodes(); ++i) {
+      for (int j = 0; j < t.grid().delta_nodes(); ++j) {
+        EXPECT_EQ(r.node(d, i, j), t.node(d, i, j));  // bit for bit
+      }
+    }
+  }
+  // Saving again replaces the file.
+  UncertaintyTable z(t.grid(), 3, "seg1");
+  z.save(path);
+  EXPECT_EQ(UncertaintyTable::load(path).node(MotionDirection::kBending, 2, 2).norm(), 0.0);
+  std::filesystem::remove(path);
+}
+
+TEST(UncertaintyTable, BuiltFromSamplesAtNodesReproducesThem) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const int stage = robot.stage_index("seg1");
+  UncertaintyTable t(UncertaintyGrid{}, robot.stage(stage).q_count, "seg1");
+  const UncertaintyGrid& g = t.grid();
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      VecX psi = robot.psi_home();
+      psi[robot.stage(stage).psi_offset] = node_theta(g, i);
+      psi[robot.stage(stage).psi_offset + 1] = node_delta(g, j);
+      VecX dev = VecX::Zero(robot.num_q());
+      dev.segment(robot.stage(stage).q_offset, 3) = bilinear(node_theta(g, i), node_delta(g, j));
+      statics::add_robot_sample(robot, stage, t, psi, -0.1, dev);  // bending only
+    }
+  }
+  EXPECT_EQ(t.finish_samples(), g.theta_nodes() * g.delta_nodes());  // straightening empty
+  VecX psi = robot.psi_home();
+  psi[robot.stage(stage).psi_offset] = 0.7;
+  psi[robot.stage(stage).psi_offset + 1] = -0.3;
+  VecX lambda = VecX::Constant(robot.num_q(), 9.0);
+  testing::AllocationScope scope;
+  statics::lookup_robot(robot, stage, t, psi, -1.0, lambda);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_LE((lambda.segment(robot.stage(stage).q_offset, 3) - bilinear(0.7, -0.3)).norm(), 1e-12);
+  EXPECT_EQ(lambda[robot.psi_index("insertion")], 9.0);  // other actuators untouched
+}
+
+void expect_load_error(const std::string& text, const std::string& needle) {
+  try {
+    UncertaintyTable::parse(text, "table.json");
+    ADD_FAILURE() << "no error for: " << needle;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("table.json: ", 0), 0u) << e.what();
+  }
+}
+
+TEST(UncertaintyTable, BadFilesGiveClearErrors) {
+  const std::string good = filled_table().to_json();
+  EXPECT_NO_THROW(UncertaintyTable::parse(good, "table.json"));
+  expect_load_error("{not json", "not valid JSON");
+  expect_load_error("[]", "must be an object");
+  expect_load_error(R"({"format": "other"})", "format");
+  std::string s = good;
+  s.replace(s.find("\"cells\":18"), 10, "\"cells\":17");
+  expect_load_error(s, "tables.bending: must be an array of 18 theta rows");
+  s = good;
+  s.replace(s.find("\"values_per_node\":3"), 19, "\"values_per_node\":2");
+  expect_load_error(s, "tables.bending[0][0]: must be an array of 2 numbers");
+  s = good;
+  s.replace(s.find("\"version\":1"), 11, "\"version\":7");
+  expect_load_error(s, "version");
+  s = good;
+  s.erase(s.find("\"delta\":"), std::string("\"delta\":").size());
+  expect_load_error(s, "not valid JSON");
+  EXPECT_THROW(UncertaintyTable::load(temp_path("does_not_exist.json")), InputError);
+  EXPECT_THROW(UncertaintyTable(UncertaintyGrid{}, 0), InputError);
+  UncertaintyGrid bad;
+  bad.theta_cells = 0;
+  EXPECT_THROW(UncertaintyTable(bad, 3), InputError);
+}
+
+}  // namespace
+}  // namespace tendril::test
