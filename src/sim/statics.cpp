@@ -166,7 +166,9 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
     b.sign = bb.sign;
     b.r = Vec3(bb.radius * std::cos(bb.angle), bb.radius * std::sin(bb.angle), 0.0);
     b.area = owner.segment.secondary.area();
-    b.EA = owner.segment.secondary.E * b.area;
+    // Axially rigid backbones (ideal): 1e4 times stiffer, so that antagonistic pretension of
+    // opposing pairs stays determined.
+    b.EA = owner.segment.secondary.E * b.area * (options_.backbone_extensible ? 1.0 : 1e4);
     b.L0 = 0.0;
     for (int t : bb.through) b.L0 += robot.stage(t).segment.length;
     b.term_segment = seg_of_stage[static_cast<size_t>(bb.stage)];
@@ -179,16 +181,29 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
     backbones_.push_back(b);
   }
   num_mech_ = static_cast<int>(backbones_.size());
-  if (num_mech_ > kMaxBackbones) {
+  // Wrist drive lines: unloaded paths whose length change turns the wrist (q = r_w gamma + dl).
+  for (size_t k = 0; k < bbs.size(); ++k) {
+    const model::Backbone& bb = bbs[k];
+    if (bb.local_index >= 0) continue;
+    BackboneLayout b;
+    b.robot_index = static_cast<int>(k);
+    b.actuator = bb.actuator;
+    b.r = Vec3(bb.radius * std::cos(bb.angle), bb.radius * std::sin(bb.angle), 0.0);
+    for (int t : bb.through) b.L0 += robot.stage(t).segment.length;
+    b.term_segment = -1;
+    backbones_.push_back(b);
+  }
+  if (static_cast<int>(backbones_.size()) > kMaxBackbones) {
     throw InputError("plant: robot '" + robot.name() + "' has " + std::to_string(num_mech_) +
                      " backbones; at most " + std::to_string(kMaxBackbones) + " are supported");
   }
-  for (int b = 0; b < num_mech_; ++b) {
+  for (int b = 0; b < static_cast<int>(backbones_.size()); ++b) {
     const model::Backbone& bb = bbs[static_cast<size_t>(backbones_[static_cast<size_t>(b)].robot_index)];
     for (int t : bb.through) {
       SegmentLayout& sg = segments_[static_cast<size_t>(seg_of_stage[static_cast<size_t>(t)])];
       sg.present[static_cast<size_t>(sg.num_present++)] = b;
     }
+    if (b >= num_mech_) continue;
     SegmentLayout& owner = segments_[static_cast<size_t>(backbones_[static_cast<size_t>(b)].term_segment)];
     owner.term[static_cast<size_t>(owner.num_term++)] = b;
   }
@@ -197,6 +212,7 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
     const model::Tube& p = sp.primary;
     double EI = p.E * p.second_moment(), GJ = p.G * p.polar_moment(), area = p.area();
     for (int k = 0; k < sg.num_present; ++k) {
+      if (sg.present[static_cast<size_t>(k)] >= num_mech_) continue;
       const BackboneLayout& b = backbones_[static_cast<size_t>(sg.present[static_cast<size_t>(k)])];
       const model::Tube& t =
           robot.stage(bbs[static_cast<size_t>(b.robot_index)].stage).segment.secondary;
@@ -460,8 +476,9 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
   Vec3 m(x[3] * ms, x[4] * ms, x[5] * ms);
   std::array<double, kMaxBackbones> tau{};
   std::array<Vec3, kMaxBackbones> rs;
-  for (int b = 0; b < num_mech_; ++b) {
-    tau[static_cast<size_t>(b)] = x[6 + b];
+  const int nbl = static_cast<int>(backbones_.size());
+  for (int b = 0; b < nbl; ++b) {
+    tau[static_cast<size_t>(b)] = b < num_mech_ ? x[6 + b] : 0.0;
     rs[static_cast<size_t>(b)] = backbones_[static_cast<size_t>(b)].r;
     len_[static_cast<size_t>(b)] = 0.0;
   }
@@ -472,6 +489,8 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
     cs[static_cast<size_t>(k)] = std::clamp(x[base_unknowns_ + 2 * k + 1] * ls, 0.0, total_length_);
   }
   int last_segment = static_cast<int>(segments_.size()) - 1;
+  std::array<Vec3, kMaxBackbones> t_prev;
+  bool have_prev = false;
   for (int i = 0; i < robot.num_stages(); ++i) {
     const int kind = stage_kind_[static_cast<size_t>(i)];
     const Stage& st = robot.stage(i);
@@ -479,9 +498,20 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
       Pose X_AB;
       const double* q = in.q.data() + st.q_offset;
       switch (st.type) {
-        case StageType::kInsertion: X_AB.p = st.insertion.axis * q[0]; break;
-        case StageType::kPlanar: X_AB.p = Vec3(q[0], 0.0, q[1]); break;
-        case StageType::kWristRoll: X_AB.R = math::rot_z(q[0] / st.wrist.radius); break;
+        case StageType::kInsertion: X_AB.p = st.insertion.axis * (q[0] * lam); break;
+        case StageType::kPlanar: X_AB.p = Vec3(q[0], 0.0, q[1]) * lam; break;
+        case StageType::kWristRoll: {
+          // q = r_w gamma + the length change of the drive line through the segments.
+          double dl = 0.0;
+          for (int b = num_mech_; b < nbl; ++b) {
+            const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
+            if (robot.backbones()[static_cast<size_t>(bl.robot_index)].stage == i) {
+              dl = len_[static_cast<size_t>(b)] - bl.L0;
+            }
+          }
+          X_AB.R = math::rot_z((q[0] * lam - dl) / st.wrist.radius);
+          break;
+        }
         case StageType::kToolOffset: X_AB = st.tool.X; break;
         case StageType::kSegment: break;
       }
@@ -501,6 +531,30 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
     Mat3 R = X.R;
     Vec3 v = sg.kse_inv.cwiseProduct(n) + Vec3::UnitZ();
     Vec3 u = sg.kbt_inv.cwiseProduct(m);
+    if (have_prev) {
+      // Backbones passing the end disk of the previous segment change direction there (the
+      // strains jump with the stiffness): the disk takes the kink force
+      // F_i = tau_i (t_i^+ - t_i^-) of each one (n+ = n- - F, m+ = m- - r x F). Fixed point in
+      // (v, u): the kink forces are small against the rod's stiffness.
+      const Vec3 n0 = n, m0 = m;
+      for (int it = 0; it < 8; ++it) {
+        Vec3 Fb = Vec3::Zero(), Mb = Vec3::Zero();
+        for (int k = 0; k < sg.num_present; ++k) {
+          const int b = sg.present[static_cast<size_t>(k)];
+          const double tb = tau[static_cast<size_t>(b)];
+          if (tb == 0.0) continue;
+          const Vec3& r = rs[static_cast<size_t>(b)];
+          const Vec3 t_plus = (v + u.cross(r)).normalized();
+          const Vec3 F = tb * (t_plus - R.transpose() * t_prev[static_cast<size_t>(b)]);
+          Fb += F;
+          Mb += r.cross(F);
+        }
+        n = n0 - Fb;
+        m = m0 - Mb;
+        v = sg.kse_inv.cwiseProduct(n) + Vec3::UnitZ();
+        u = sg.kbt_inv.cwiseProduct(m);
+      }
+    }
     // Contacts in this segment, sorted by arc length.
     std::array<int, kMaxContacts> order{};
     int nseg = 0;
@@ -603,6 +657,11 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
     // Rod wrench after the contacts of the last cell.
     n = sg.kse.cwiseProduct(v - Vec3::UnitZ());
     m = sg.kbt.cwiseProduct(u);
+    for (int k = 0; k < sg.num_present; ++k) {
+      const int b = sg.present[static_cast<size_t>(k)];
+      t_prev[static_cast<size_t>(b)] = R * (v + u.cross(rs[static_cast<size_t>(b)])).normalized();
+    }
+    have_prev = true;
     // End disk: terminating backbones apply F_i = -tau_i t_i at r_i (§4.2);
     // n+ = n- - F_i, m+ = m- - r_i x F_i.
     for (int k = 0; k < sg.num_term; ++k) {
@@ -637,7 +696,7 @@ void StaticsSolver::assemble(const StaticsInput& in, const double* x, double* r)
     const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
     const int a = bl.actuator;
     const double tau = x[6 + b];
-    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const double ext = 1.0 + tau / bl.EA;
     const int fm = state_.friction_mode[static_cast<size_t>(b)];
     const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
     double& out = r[6 + b];
@@ -899,7 +958,7 @@ bool StaticsSolver::friction_pass(const StaticsInput& in) {
     const int a = bl.actuator;
     const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
     const double tau = state_.x[6 + b];
-    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const double ext = 1.0 + tau / bl.EA;
     const double y_prev = state_.slide_prev[b];
     const double hi = actuator_side(b, tau, -1), lo = actuator_side(b, tau, +1);
     if (fm == 0) {
@@ -961,7 +1020,7 @@ void StaticsSolver::finish(const StaticsInput& in) {
     const BackboneLayout& bl = backbones_[static_cast<size_t>(b)];
     const int a = bl.actuator;
     const double tau = state_.x[6 + b];
-    const double ext = options_.backbone_extensible ? 1.0 + tau / bl.EA : 1.0;
+    const double ext = 1.0 + tau / bl.EA;
     const int fm = state_.friction_mode[static_cast<size_t>(b)];
     const bool force_mode = in.mode[static_cast<size_t>(a)] == ActuatorMode::kForce;
     const double y = len_[static_cast<size_t>(b)] / ext - bl.L0;
@@ -995,7 +1054,10 @@ void StaticsSolver::finish(const StaticsInput& in) {
       const Vec3& u1 = result_.curvature[static_cast<size_t>(sg.node_offset + j + 1)];
       bend += 0.5 * sg.h * (u0.head<2>().norm() + u1.head<2>().norm());
     }
-    for (int k = 0; k < sg.num_present; ++k) state_.bend_angle[sg.present[static_cast<size_t>(k)]] += bend;
+    for (int k = 0; k < sg.num_present; ++k) {
+      const int b = sg.present[static_cast<size_t>(k)];
+      if (b < num_mech_) state_.bend_angle[b] += bend;
+    }
   }
   result_.contacts.clear();
   for (int k = 0; k < state_.num_contacts; ++k) {
@@ -1099,6 +1161,7 @@ void StaticsSolver::section_forces(std::vector<Vec3>& out) const {
       Vec3 n = R * sg.kse.cwiseProduct(v - Vec3::UnitZ());
       for (int k = 0; k < sg.num_present; ++k) {
         const int b = sg.present[static_cast<size_t>(k)];
+        if (b >= num_mech_) continue;
         const Vec3 t = (v + u.cross(backbones_[static_cast<size_t>(b)].r)).normalized();
         n += state_.x[6 + b] * (R * t);
       }
