@@ -115,10 +115,25 @@ VecX parse_psi(const model::Robot& robot, const std::string& text, bool deg,
   const std::string what =
       "one per configuration coordinate of " + robot.name() + ": " + join(robot.psi_names(), ", ");
   VecX psi = parse_vector(text, flag, robot.num_psi(), what);
-  if (deg) {
-    for (int i = 0; i < robot.num_psi(); ++i) {
-      if (is_angular_psi(robot, i)) psi[i] *= std::numbers::pi / 180.0;
+  constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+  for (int i = 0; i < robot.num_psi(); ++i) {
+    const bool angular = is_angular_psi(robot, i);
+    const double scale = (deg && angular) ? kRadPerDeg : 1.0;
+    const double lo = robot.psi_min()[i], hi = robot.psi_max()[i];
+    const double v = psi[i] * scale;
+    // Tolerate the rounding of a limit given in degrees.
+    double tol = 1e-12;
+    if (std::isfinite(lo)) tol = std::max(tol, 1e-12 * std::abs(lo));
+    if (std::isfinite(hi)) tol = std::max(tol, 1e-12 * std::abs(hi));
+    if (v < lo - tol || v > hi + tol) {
+      const char* unit = angular ? (deg ? " deg" : " rad") : " m";
+      throw ArgError(flag, "element " + std::to_string(i + 1) + " (" +
+                               robot.psi_names()[static_cast<size_t>(i)] + " = " +
+                               format_number(psi[i], 10) + unit + ") is outside its limits [" +
+                               format_number(lo / scale, 10) + ", " +
+                               format_number(hi / scale, 10) + "]" + unit);
     }
+    psi[i] = std::clamp(v, lo, hi);
   }
   return psi;
 }

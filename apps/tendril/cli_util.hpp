@@ -51,7 +51,8 @@ VecX parse_vector(const std::string& text, const std::string& flag, int expected
 bool is_angular_psi(const model::Robot& robot, int i);
 
 /// Parses Psi (n values, one per robot.psi_names()) from `text`. With `deg`, the angular
-/// coordinates are given in degrees and converted to radians; lengths stay metres.
+/// coordinates are given in degrees and converted to radians; lengths stay metres. Every value
+/// must lie within the robot's limits (robot.psi_min(), psi_max()).
 VecX parse_psi(const model::Robot& robot, const std::string& text, bool deg,
                const std::string& flag = "--psi");
 

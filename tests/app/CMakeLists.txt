@@ -30,3 +30,7 @@ if(tendril_node_modules)
     LABELS browser TIMEOUT 240 SKIP_RETURN_CODE 77
     ATTACHED_FILES "${browser_out}/report.png;${browser_out}/replay.png")
 endif()
+
+tendril_test(app_scenario_test SOURCES scenario_test.cpp DEPS tendril::app tendril::kinematics tendril::model)
+
+tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::kinematics)
