@@ -1,1 +1,1 @@
-tendril_layer(sim SOURCES environment.cpp statics.cpp DEPS tendril::hal)
+tendril_layer(sim SOURCES environment.cpp statics.cpp sensors.cpp plant.cpp DEPS tendril::hal)

@@ -978,7 +978,9 @@ bool StaticsSolver::friction_pass(const StaticsInput& in) {
       } else {
         y = bl.sign * in.q[a] * lam + line_displacement(b, actuator_side(b, tau, fm));
       }
-      if ((fm == -1 && y > y_prev + ytol) || (fm == +1 && y < y_prev - ytol)) {
+      // At zero force both sliding directions are the same free line: no direction to check.
+      const bool free_line = force_mode && std::abs(in.force[a] * lam) <= ftol;
+      if (!free_line && ((fm == -1 && y > y_prev + ytol) || (fm == +1 && y < y_prev - ytol))) {
         fm = 0;
         changed = true;
       }
@@ -997,7 +999,8 @@ const StaticsResult& StaticsSolver::solve_with_active_sets(const StaticsInput& i
     const bool c = contact_pass(in);
     const bool f = friction_pass(in);
     if (!c && !f) break;
-    ok = false;
+    // Last round: solve once more with the final sets and accept that equilibrium.
+    ok = round + 1 < options_.max_active_set_rounds ? false : run_newton(in);
   }
   result_.converged = ok;
   return result_;

@@ -57,7 +57,7 @@ struct StaticsOptions {
   double backlash_smoothing = 0.02; ///< [N]: force over which the dead band is taken up
   bool line_friction = true;        ///< capstan friction along the line (mu, wrap_angle)
   bool disk_friction = true;        ///< capstan friction at the disk holes (mu, backbone bend)
-  bool backbone_extensible = true;  ///< false: secondary backbones axially rigid
+  bool backbone_extensible = true;  ///< false: secondary backbones axially rigid (1e4 x EA)
   bool gravity = false;
   Vec3 g_W = Vec3(0.0, 0.0, -9.81); ///< [m/s^2] in the world frame
   double density = 6450.0;          ///< backbones [kg/m^3] (NiTi)

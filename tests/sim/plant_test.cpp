@@ -1,0 +1,137 @@
+// The plant behind the hal interface: read -> update -> write cycle, servo lag, safe
+// rejection of bad commands, determinism, no allocation per tick.
+
+#include "tendril/sim/plant.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "tendril/model/error.hpp"
+#include "tendril/model/loader.hpp"
+#include "tendril/testing/alloc_counter.hpp"
+
+namespace tendril::sim {
+namespace {
+
+TEST(Plant, DeclaresRos2ControlStyleInterfaces) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  Plant plant(robot, PlantOptions{}, 1);
+  EXPECT_EQ(plant.num_joints(), 9);
+  EXPECT_GE(plant.state().find("seg1.b1/position"), 0);
+  EXPECT_GE(plant.state().find("seg1.b1/effort"), 0);
+  EXPECT_GE(plant.command().find("seg3.b3/position"), 0);
+  EXPECT_GE(plant.command().find("seg3.b3/effort"), 0);
+  EXPECT_GE(plant.state().find("tracker.seg2/position.x"), 0);
+  EXPECT_GE(plant.state().find("tracker.base/orientation.w"), 0);
+  EXPECT_GE(plant.state().find("tip_ft/force.x"), 0);
+  EXPECT_EQ(plant.trackers().size(), 4u);  // base and the three end disks
+}
+
+TEST(Plant, ServoFollowsASetpointWithLagAndTheTipMoves) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  Plant plant(robot, PlantOptions{}, 1);
+  VecX q = VecX::Zero(9);
+  q[0] = -0.002;
+  q[1] = q[2] = 0.001;
+  plant.set_position_commands(q);
+  plant.write(0.0, 1e-3);
+  VecX pos(9);
+  plant.step(1e-3);
+  plant.read(plant.time(), 1e-3);
+  plant.joint_positions(pos);
+  EXPECT_LT(std::abs(pos[0]), 1e-4);  // one tick later the servo has barely moved
+  for (int k = 0; k < 1000; ++k) plant.step(1e-3);
+  plant.read(plant.time(), 1e-3);
+  plant.joint_positions(pos);
+  EXPECT_NEAR(pos[0], q[0], 2e-7);  // settled to the encoder resolution
+  EXPECT_TRUE(plant.equilibrium().converged);
+  EXPECT_GT(plant.equilibrium().tip.p.x(), 0.01);  // segment 1 bent toward +x
+  VecX load(9);
+  plant.joint_efforts(load);
+  EXPECT_GT(load[0], 1.0);  // the pulled backbone's load cell reads a tension
+}
+
+TEST(Plant, RejectedCommandKeepsTheLastSafeSetpoints) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  Plant plant(robot, PlantOptions{}, 1);
+  VecX q = VecX::Constant(9, 0.0005);
+  plant.set_position_commands(q);
+  VecX bad = q;
+  bad[4] = std::nan("");
+  EXPECT_THROW(plant.set_position_commands(bad), InputError);
+  EXPECT_THROW(plant.set_position_commands(VecX::Zero(8)), InputError);
+  VecX held(9);
+  plant.position_commands(held);
+  EXPECT_EQ(held, q);
+  plant.set_position_limits(VecX::Constant(9, -0.001), VecX::Constant(9, 0.001));
+  bad = q;
+  bad[0] = 0.002;
+  EXPECT_THROW(plant.set_position_commands(bad), InputError);
+  plant.position_commands(held);
+  EXPECT_EQ(held, q);
+}
+
+TEST(Plant, SameSeedSameCommandsGiveIdenticalMeasurements) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  auto run = [&](std::uint64_t seed) {
+    Plant plant(robot, PlantOptions{}, seed);
+    std::vector<double> log;
+    VecX q = VecX::Zero(9), pos(9), load(9);
+    for (int k = 0; k < 200; ++k) {
+      q[3] = 0.002 * std::sin(0.01 * k);
+      plant.read(plant.time(), 1e-3);
+      plant.set_position_commands(q);
+      plant.write(plant.time(), 1e-3);
+      plant.step(1e-3);
+      plant.joint_positions(pos);
+      plant.joint_efforts(load);
+      for (int i = 0; i < 9; ++i) log.push_back(load[i]);
+      for (int i = 0; i < plant.state().size(); ++i) log.push_back(plant.state().value(i));
+    }
+    return log;
+  };
+  const std::vector<double> a = run(3), b = run(3), c = run(4);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0);
+  EXPECT_NE(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)), 0);
+}
+
+TEST(Plant, ATickAllocatesNothing) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  Plant plant(robot, PlantOptions{}, 1);
+  VecX q = VecX::Zero(9);
+  for (int k = 0; k < 20; ++k) plant.step(1e-3);
+  q[0] = -0.001;
+  testing::AllocationScope scope;
+  for (int k = 0; k < 50; ++k) {
+    plant.read(plant.time(), 1e-3);
+    plant.set_position_commands(q);
+    plant.write(plant.time(), 1e-3);
+    plant.step(1e-3);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+TEST(Plant, ForceModeZeroEffortLetsABackboneSlide) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  Plant plant(robot, PlantOptions{}, 1);
+  for (int j = 0; j < plant.num_joints(); ++j) {
+    if (robot.actuators()[static_cast<size_t>(j)].kind == model::ActuatorKind::kBackbone) {
+      plant.set_mode(j, hal::CommandMode::kEffort);
+    }
+  }
+  plant.write(0.0, 1e-3);
+  Vec6 F = Vec6::Zero();
+  F[0] = 0.02;
+  plant.set_tip_wrench(F);
+  plant.step(1e-3);
+  EXPECT_TRUE(plant.equilibrium().converged);
+  EXPECT_GT(plant.equilibrium().tip.p.x(), 0.0);  // the free rod bends under the tip force
+  EXPECT_LT(plant.equilibrium().backbone_tension.cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace tendril::sim
