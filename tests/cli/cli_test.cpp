@@ -2,9 +2,9 @@
 // 2 and one `tendril: error: <what> (<where>)` line for bad input, and the JSON fields and sizes.
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -118,10 +118,8 @@ TEST(CliHelp, EveryCommandHasHelpAndExitsZero) {
   for (const char* cmd : {"robots", "robot", "fk", "bench"}) {
     EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd << " missing from --help";
   }
-  for (const std::vector<std::string>& args :
-       std::vector<std::vector<std::string>>{{"robots", "--help"},
-                                             {"robot", "show", "--help"},
-                                             {"fk", "--help"}}) {
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"robots", "--help"}, {"robot", "show", "--help"}, {"fk", "--help"}}) {
     const Result r = run_tendril(args);
     EXPECT_EQ(r.status, 0) << args[0];
     EXPECT_NE(r.out.find("--json"), std::string::npos) << args[0];
@@ -218,6 +216,20 @@ TEST(CliFk, NonFiniteOrMalformedPsiIsBadInputNamingTheElement) {
   }
 }
 
+TEST(CliFk, PsiOutsideTheLimitsIsBadInputNamingTheCoordinate) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const int s = robot.segment_stages()[2];
+  const int i = robot.stage(s).psi_offset;
+  tendril::VecX psi = robot.psi_home();
+  psi[i] = robot.psi_max()[i] + 0.01;  // bent past straight
+  const Result r = run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi)});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find(robot.psi_names()[static_cast<size_t>(i)]), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("limits"), std::string::npos) << r.err;
+  psi[i] = robot.psi_max()[i];  // the limit itself is allowed
+  EXPECT_EQ(run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi)}).status, 0);
+}
+
 TEST(CliFk, JsonHasTheInterfaceFieldsWithTheirSizes) {
   for (const std::string& name : tendril::model::builtin_robot_names()) {
     const tendril::model::Robot robot = tendril::model::builtin_robot(name);
@@ -256,8 +268,8 @@ TEST(CliFk, JsonHasTheInterfaceFieldsWithTheirSizes) {
 
 TEST(CliFk, TipRotationIsOrthonormal) {
   const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
-  const Json j = parse_json(
-      run_tendril({"fk", "bajo3seg", "--psi", psi_text(bent_psi(robot)), "--json"}));
+  const Json j =
+      parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi_text(bent_psi(robot)), "--json"}));
   const Json& R = j["tip"]["R"];
   for (size_t a = 0; a < 3; ++a) {
     for (size_t b = 0; b < 3; ++b) {
@@ -287,8 +299,8 @@ TEST(CliFk, DegreesGiveTheSamePoseAsRadians) {
     psi_deg.segment(robot.stage(s).psi_offset, 2) *= 180.0 / std::numbers::pi;
   }
   const Json rad = parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi), "--json"}));
-  const Json deg = parse_json(
-      run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi_deg), "--deg", "--json"}));
+  const Json deg =
+      parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi_text(psi_deg), "--deg", "--json"}));
   for (size_t k = 0; k < 3; ++k) {
     EXPECT_NEAR(deg["tip"]["p"][k].get<double>(), rad["tip"]["p"][k].get<double>(), 1e-15);
   }
@@ -303,8 +315,8 @@ TEST(CliFk, ContactAtTheSegmentBaseLeavesThePoseUnchanged) {
   const std::string seg = robot.stage(robot.segment_stages()[1]).name;
   const std::string psi = psi_text(bent_psi(robot));
   const Json free = parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi, "--json"}));
-  const Json contact = parse_json(
-      run_tendril({"fk", "bajo3seg", "--psi", psi, "--contact", seg + ":0", "--json"}));
+  const Json contact =
+      parse_json(run_tendril({"fk", "bajo3seg", "--psi", psi, "--contact", seg + ":0", "--json"}));
   for (size_t k = 0; k < 3; ++k) {
     EXPECT_NEAR(contact["tip"]["p"][k].get<double>(), free["tip"]["p"][k].get<double>(), 1e-12);
   }
@@ -339,8 +351,8 @@ TEST(CliBench, FilterMatchingNothingIsBadInput) {
 }
 
 TEST(CliBench, JsonReportsCpuCoresAndNamedBenchmarks) {
-  const Json j = parse_json(
-      run_tendril({"bench", "--min-time", "0.001", "--repetitions", "1", "--json"}));
+  const Json j =
+      parse_json(run_tendril({"bench", "--min-time", "0.001", "--repetitions", "1", "--json"}));
   EXPECT_FALSE(j.at("cpu").get<std::string>().empty());
   EXPECT_GE(j.at("cores").get<int>(), 1);
   ASSERT_TRUE(j.at("benchmarks").is_array());
