@@ -1,3 +1,4 @@
 tendril_layer(sensing
   SOURCES screw.cpp pose_rate.cpp smd.cpp jfd.cpp contact_location.cpp reaction.cpp collision.cpp
-  DEPS tendril::kinematics)
+    synthetic.cpp collision_log.cpp
+  DEPS tendril::kinematics tendril::statics)

@@ -201,14 +201,32 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
     start = s.samples - 1;
     while (start > 0 && start > s.samples - kSmdHistory + 1 && smd.history(start - 1).t >= t0) --start;
   }
-  start = std::max(start, s.samples - kSmdHistory);
-  const long first = start + options_.contact.skip_samples;
+  const long oldest = std::max(0L, s.samples - kSmdHistory);
+  start = std::max(start, oldest);
+  // The filter spreads the contact's step over one window (a ramp centred on the contact),
+  // and the window opened where the ramp crossed epsilon, at the fraction f = epsilon / step
+  // of it: the contact sample is start + (1/2 - f)(N - 1), and the first sample free of
+  // pre-contact data half a window after it.
+  const long N = options_.smd.filter.window, half = (N - 1) / 2;
   const long needed = std::lround(options_.contact.window_s * options_.smd.filter.rate_hz);
+  double f = 0.5;
+  if (c.smd_detected) {
+    double step = 0.0;
+    int count = 0;
+    for (long i = start + half; i < s.samples && i < start + half + needed; ++i) {
+      if (!smd.history(i).enabled) continue;
+      step += smd.history(i).mu_b;
+      ++count;
+    }
+    if (count > 0 && step > 0.0) f = std::clamp(smd.history(start).epsilon * count / step, 0.0, 1.0);
+  }
+  const long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
+  const long first = std::max(oldest, contact + half + 1 + options_.contact.skip_samples);
   const long available = s.samples - first;
   const bool moving = smd.last().valid && smd.last().enabled;
   if (!force && available < needed && (moving || available < options_.contact.min_samples)) return;
   window_.clear();
-  for (long i = std::max(first, s.samples - kSmdHistory); i < s.samples && i < first + needed; ++i) {
+  for (long i = first; i < s.samples && i < first + needed; ++i) {
     const SmdHistorySample& h = smd.history(i);
     if (!h.enabled) continue;
     window_.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
@@ -217,7 +235,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
     if (!moving) c.located = true;  // no usable motion left: give up (estimate stays invalid)
     return;
   }
-  const SmdHistorySample& h0 = smd.history(start);
+  const SmdHistorySample& h0 = smd.history(contact);
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;
   estimate_contact_location(length_[ki], intervals_[ki], h0.theta, h0.delta, window_,

@@ -40,6 +40,10 @@ bool SmdOptions::is_valid(std::string* why) const {
     return fail(why, "epsilon_floor, epsilon_gain: an adaptive threshold needs one of them > 0");
   }
   if (!non_negative(baseline_time)) return fail(why, "baseline_time: must be >= 0 (0: off)");
+  if (!(baseline_gate > 0.0) || !(baseline_gate <= 1.0)) {
+    return fail(why, "baseline_gate: must be in (0, 1]");
+  }
+  if (!non_negative(baseline_prior_s)) return fail(why, "baseline_prior_s: must be >= 0");
   return true;
 }
 
@@ -144,11 +148,20 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
     s.counter = 0;
     s.window_open = false;
     if (out_.enabled && use_baseline && !s.detected) {
-      const double forget = std::exp(-1.0 / (options_.baseline_time * options_.filter.rate_hz));
+      // An |w|^2-weighted, exponentially forgetting mean of r_bar - r, started from a prior
+      // b = 0 worth baseline_prior_s of samples at |w| = 0.1 rad/s (slow, noisy samples weigh
+      // little), with each innovation clipped to baseline_gate * epsilon: a contact's step
+      // can move b by at most Q * gain * gate * epsilon before it is detected.
+      const double rate = options_.filter.rate_hz;
+      const double forget = std::exp(-1.0 / (options_.baseline_time * rate));
+      if (s.baseline_weight == 0.0) s.baseline_weight = 0.01 * options_.baseline_prior_s * rate;
       const double weight = w.squaredNorm();
       s.baseline_weight = forget * s.baseline_weight + weight;
-      s.baseline_sum = forget * s.baseline_sum + weight * dev;
-      s.baseline = s.baseline_sum / s.baseline_weight;
+      Vec3 innovation = dev - s.baseline;
+      const double cap = options_.baseline_gate * out_.epsilon;
+      const double size = innovation.norm();
+      if (size > cap) innovation *= cap / size;
+      s.baseline += (weight / s.baseline_weight) * innovation;
     }
   }
 
@@ -160,6 +173,7 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
   h.delta_dot = c[4];
   h.r_sensed = use_baseline ? Vec3(sensed.r - s.baseline) : sensed.r;
   h.epsilon = out_.epsilon;
+  h.mu_b = out_.mu_b;
   h.enabled = out_.enabled;
   ++s.samples;
   return out_;

@@ -26,9 +26,9 @@ struct ContactLocationOptions {
   int intervals = 0;          ///< N: guessed disks L/N apart; 0 = the segment's disks - 1
   bool refine = true;         ///< continuous sigma refinement
   double window_s = 0.5;      ///< estimation window from the start of the detection window [s]
-  int skip_samples = 6;       ///< samples skipped at the window start (filter transient)
+  int skip_samples = 0;       ///< extra samples skipped after the filter transient
   int min_samples = 8;        ///< fewer usable samples: no estimate
-  int correlated_samples = 25;  ///< samples sharing noise (the filter window), for the uncertainty
+  int correlated_samples = 63;  ///< samples sharing noise (the filter window), for the uncertainty
   bool is_valid(std::string* why) const;
 };
 

@@ -26,7 +26,7 @@ inline constexpr int kMaxRateWindow = 63;  ///< largest window, samples (0.5 s a
 inline constexpr int kRatePayload = 5;     ///< doubles of payload carried with each sample
 
 struct PoseRateOptions {
-  int window = 25;         ///< N, odd, 3 ... kMaxRateWindow
+  int window = 63;         ///< N, odd, 3 ... kMaxRateWindow
   double rate_hz = 125.0;  ///< sample rate f_s [Hz]
 
   /// False (with the reason) when a field is out of range.

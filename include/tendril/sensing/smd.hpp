@@ -54,9 +54,11 @@ struct SmdOptions {
   double zeta_alpha = 3.0;         ///< alpha of IV.15 (> 1)
   ThresholdMode threshold = ThresholdMode::kAdaptive;
   double epsilon = 3.0e-3;         ///< fixed epsilon_k [m] (kFixed)
-  double epsilon_floor = 1.5e-3;   ///< epsilon_0 [m] (kAdaptive): model error, residual bias
-  double epsilon_gain = 4.0;       ///< multiplier of the propagated jitter RMS (kAdaptive)
+  double epsilon_floor = 1.0e-3;   ///< epsilon_0 [m] (kAdaptive): model error, residual bias
+  double epsilon_gain = 3.5;       ///< multiplier of the propagated jitter RMS (kAdaptive)
   double baseline_time = 2.0;      ///< forgetting time of the bias baseline [s]; 0: off
+  double baseline_gate = 0.5;      ///< innovations of the baseline clipped to gate * epsilon
+  double baseline_prior_s = 0.25;  ///< weight of the prior b = 0: samples at 0.1 rad/s [s]
   TrackerErrorModel tracker;
 
   bool is_valid(std::string* why) const;
@@ -75,6 +77,7 @@ struct SmdHistorySample {
   double theta_dot = 0.0, delta_dot = 0.0;  ///< commanded rates [rad/s]
   Vec3 r_sensed = Vec3::Zero();      ///< r_bar - b: sensed ISA point, baseline removed [m]
   double epsilon = 0.0;              ///< threshold at that instant [m]
+  double mu_b = 0.0;                 ///< tested deviation at that instant [m]
   bool enabled = false;              ///< |w| > zeta
 };
 
@@ -95,8 +98,7 @@ struct SmdSample {
 /// Everything the detector of one segment keeps; plain data, copyable.
 struct SmdState {
   PoseRateState filter;
-  double baseline_weight = 0.0;     ///< sum of forgotten |w|^2 weights
-  Vec3 baseline_sum = Vec3::Zero(); ///< weighted sum of r_bar - r
+  double baseline_weight = 0.0;     ///< sum of forgotten |w|^2 weights (0: not started)
   Vec3 baseline = Vec3::Zero();     ///< b [m]
   int counter = 0;                  ///< c_t of Algorithm 4
   bool window_open = false;         ///< d_t of Algorithm 4

@@ -1,0 +1,206 @@
+#include "tendril/sensing/collision.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "sensing_test_util.hpp"
+#include "tendril/kinematics/chain.hpp"
+#include "tendril/testing/alloc_counter.hpp"
+
+namespace tendril::sensing {
+namespace {
+
+double length(int k) {
+  const model::Robot& r = test::bajo3seg();
+  return r.stage(r.segment_stages()[static_cast<size_t>(k)]).segment.length;
+}
+
+SyntheticTrackerOptions tracker_options(int seed) {
+  SyntheticTrackerOptions o;
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.field_seed = static_cast<std::uint64_t>(1000 + seed);
+  return o;
+}
+
+TEST(CollisionDetector, NoFalseAlarmInFreeMotionWithTheBiasedNoisyTracker) {
+  for (int seed = 1; seed <= 12; ++seed) {
+    SyntheticTracker tracker(tracker_options(seed));
+    const SyntheticRun run = test::chapter4_run({}, &tracker);
+    CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+    test::feed(det, run);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_FALSE(det.segments()[static_cast<size_t>(k)].smd_detected)
+          << "seed " << seed << " segment " << k << " at " << det.segments()[static_cast<size_t>(k)].smd_time;
+    }
+  }
+}
+
+TEST(CollisionDetector, DetectsTheTouchedSegmentQuicklyWithTheBiasedNoisyTracker) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 3; ++k) {
+    for (int trial = 0; trial < 6; ++trial) {
+      SyntheticTracker tracker(tracker_options(100 + 10 * k + trial));
+      const int disk = 3 + trial % 4;  // disks 3-6: steps of the SMD above ~6 mm
+      const SyntheticContact c{k, 2.0 + 1.5 * u(rng), disk * length(k) / 7.0};
+      const SyntheticRun run = test::chapter4_run({&c, 1}, &tracker);
+      CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+      test::feed(det, run);
+      for (int j = 0; j < 3; ++j) {
+        const SegmentCollision& s = det.segments()[static_cast<size_t>(j)];
+        if (j != k) {
+          EXPECT_FALSE(s.collision) << "contact on " << k << ", detected on " << j;
+          continue;
+        }
+        ASSERT_TRUE(s.collision) << "segment " << k << " trial " << trial << " contact at "
+                                 << c.time << " s on disk " << disk;
+        EXPECT_GT(s.time, c.time);
+        EXPECT_LT(s.time - c.time, 0.6) << "latency, segment " << k;
+        EXPECT_EQ(s.role, SegmentRole::kContact);
+      }
+    }
+  }
+}
+
+TEST(CollisionDetector, ProximalFirstDetectionsAreSeparateContacts) {
+  // Dual contact of Fig. IV.10: segment 1 is touched first, segment 2 later.
+  SyntheticTracker tracker(tracker_options(5));
+  const SyntheticContact cs[] = {{0, 2.0, 3 * length(0) / 7}, {1, 3.0, 4 * length(1) / 7}};
+  const SyntheticRun run = test::chapter4_run(cs, &tracker);
+  CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+  test::feed(det, run);
+  ASSERT_TRUE(det.segments()[0].collision && det.segments()[1].collision);
+  EXPECT_LT(det.segments()[0].time, det.segments()[1].time);
+  EXPECT_EQ(det.segments()[0].role, SegmentRole::kContact);
+  EXPECT_EQ(det.segments()[1].role, SegmentRole::kContact);
+  EXPECT_FALSE(det.segments()[2].collision);
+  EXPECT_FALSE(det.whole_arm());
+  EXPECT_TRUE(det.reaction().stop[0] && det.reaction().stop[1] && !det.reaction().stop[2]);
+}
+
+TEST(CollisionDetector, AProximalDetectionAfterADistalOneIsAttributedToTheDistalContact) {
+  // A single contact on segment 2 deflects segment 1 later (compliance of the chain); on the
+  // model this is imitated by a later constraint of segment 1.
+  SyntheticTracker tracker(tracker_options(6));
+  const SyntheticContact cs[] = {{1, 2.3, 4 * length(1) / 7}, {0, 2.9, 5 * length(0) / 7}};
+  const SyntheticRun run = test::chapter4_run(cs, &tracker);
+  CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+  test::feed(det, run);
+  ASSERT_TRUE(det.segments()[1].collision);
+  ASSERT_TRUE(det.segments()[0].collision);
+  EXPECT_EQ(det.segments()[1].role, SegmentRole::kContact);
+  EXPECT_EQ(det.segments()[0].role, SegmentRole::kAffected);
+  EXPECT_FALSE(det.reaction().stop[0]);  // the affected segment keeps its planned motion
+  EXPECT_TRUE(det.reaction().stop[1]);
+}
+
+TEST(CollisionDetector, EverySegmentInContactIsTheWholeArmConstraint) {
+  SyntheticTracker tracker(tracker_options(7));
+  const SyntheticContact cs[] = {{0, 1.8, 4 * length(0) / 7}, {1, 2.3, 4 * length(1) / 7},
+                                 {2, 2.8, 4 * length(2) / 7}};
+  const SyntheticRun run = test::chapter4_run(cs, &tracker);
+  CollisionOptions o;
+  o.reaction.mode = ReactionMode::kHoldAll;
+  CollisionDetector det(test::bajo3seg(), o);
+  test::feed(det, run);
+  EXPECT_TRUE(det.whole_arm());
+  EXPECT_TRUE(det.reaction().hold_all);
+  bool saw_whole = false, saw_hold = false;
+  for (const CollisionEvent& e : det.events()) {
+    saw_whole = saw_whole || e.kind == CollisionEventKind::kWholeArm;
+    saw_hold = saw_hold || e.kind == CollisionEventKind::kHoldAll;
+  }
+  EXPECT_TRUE(saw_whole && saw_hold);
+}
+
+TEST(CollisionDetector, UpdatesDoNotAllocateThroughDetectionAndLocation) {
+  SyntheticTracker tracker(tracker_options(8));
+  const SyntheticContact c{1, 2.0, 3 * length(1) / 7};
+  const SyntheticRun run = test::chapter4_run({&c, 1}, &tracker);
+  CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+  testing::AllocationScope scope;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    det.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_TRUE(det.segments()[1].located);
+}
+
+// Joint force deviation on synthetic load cells: the model forces plus a contact's
+// generalised force on one segment, mapped to the actuators by (J_joint^T)^+.
+TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNeedsTheSmd) {
+  const model::Robot& robot = test::bajo3seg();
+  kinematics::Workspace ws(robot);
+  VecX psi(6);
+  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
+  kinematics::forward_kinematics(robot, ws, psi);
+  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
+  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  VecX tau_model = VecX::Constant(9, -2.0);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  for (int k = 0; k < 3; ++k) {
+    CollisionOptions o;
+    o.combination = DetectorCombination::kJfd;
+    CollisionDetector jfd_only(robot, o);
+    o.combination = DetectorCombination::kBoth;
+    CollisionDetector both(robot, o);
+    VecX g = VecX::Zero(6);
+    g[2 * k] = 0.03;  // [N m] on theta_k
+    for (int i = 0; i < 200; ++i) {
+      const double t = i * 0.005;
+      VecX tau_lc = tau_model;
+      for (int a = 0; a < 9; ++a) tau_lc[a] += noise(rng);
+      if (t >= 0.5) tau_lc -= JT_pinv * g;
+      jfd_only.update_forces(t, J, tau_lc, tau_model);
+      both.update_forces(t, J, tau_lc, tau_model);
+    }
+    for (int j = 0; j < 3; ++j) {
+      const SegmentCollision& s = jfd_only.segments()[static_cast<size_t>(j)];
+      EXPECT_EQ(s.collision, j == k) << k << " " << j;
+      if (j == k) {
+        EXPECT_GT(s.time, 0.5);
+        EXPECT_LT(s.time, 0.5 + 0.1);
+      }
+      EXPECT_TRUE(both.segments()[static_cast<size_t>(j)].jfd_detected == (j == k));
+      EXPECT_FALSE(both.segments()[static_cast<size_t>(j)].collision);  // no SMD evidence
+    }
+  }
+}
+
+TEST(Reaction, StopsTheConstrainedSegmentsOrHoldsEverything) {
+  const SegmentRole roles[] = {SegmentRole::kAffected, SegmentRole::kContact, SegmentRole::kFree};
+  ReactionOptions o;
+  Reaction r = plan_reaction(o, roles);
+  EXPECT_FALSE(r.hold_all);
+  EXPECT_FALSE(r.stop[0]);
+  EXPECT_TRUE(r.stop[1]);
+  EXPECT_FALSE(r.stop[2]);
+  o.stop_affected = true;
+  EXPECT_TRUE(plan_reaction(o, roles).stop[0]);
+  o.mode = ReactionMode::kHoldAll;
+  r = plan_reaction(o, roles);
+  EXPECT_TRUE(r.hold_all && r.stop[0] && r.stop[1] && r.stop[2]);
+  o.mode = ReactionMode::kNone;
+  EXPECT_FALSE(plan_reaction(o, roles).any());
+  const SegmentRole free_roles[] = {SegmentRole::kFree, SegmentRole::kFree, SegmentRole::kFree};
+  o.mode = ReactionMode::kHoldAll;
+  EXPECT_FALSE(plan_reaction(o, free_roles).any());
+
+  // Applying it: the stopped segment keeps its held configuration and gets zero rate.
+  const model::Robot& robot = test::bajo3seg();
+  o = ReactionOptions{};
+  r = plan_reaction(o, roles);
+  VecX hold = VecX::Constant(6, 1.0), psi = VecX::Constant(6, 2.0), psi_dot = VecX::Constant(6, 0.5);
+  apply_reaction(robot, r, hold, psi, psi_dot);
+  for (int i = 0; i < 6; ++i) {
+    const bool seg2 = i == 2 || i == 3;
+    EXPECT_EQ(psi[i], seg2 ? 1.0 : 2.0);
+    EXPECT_EQ(psi_dot[i], seg2 ? 0.0 : 0.5);
+  }
+}
+
+}  // namespace
+}  // namespace tendril::sensing

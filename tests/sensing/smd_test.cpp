@@ -1,0 +1,115 @@
+#include "tendril/sensing/smd.hpp"
+
+#include <gtest/gtest.h>
+
+#include "sensing_test_util.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/testing/alloc_counter.hpp"
+
+namespace tendril::sensing {
+namespace {
+
+// Max of mu over the enabled samples of segment k within [t0, t1] (sample instants).
+struct Range {
+  double max = 0.0, min = 1e9;
+  int n = 0;
+};
+
+Range mu_range(const SyntheticRun& run, int k, double t0, double t1, const SmdOptions& o = {}) {
+  const model::Robot& robot = test::bajo3seg();
+  SegmentSmd smd(robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length, o);
+  Range r;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    const SmdSample& s = smd.update(run.t[i], run.base[i][static_cast<size_t>(k)].inverse() *
+                                                  run.end[i][static_cast<size_t>(k)],
+                                    run.psi[i][2 * k], run.psi[i][2 * k + 1],
+                                    run.psi_dot[i][2 * k], run.psi_dot[i][2 * k + 1]);
+    if (!s.valid || !s.enabled || s.t < t0 || s.t > t1) continue;
+    r.max = std::max(r.max, s.mu);
+    r.min = std::min(r.min, s.mu);
+    ++r.n;
+  }
+  return r;
+}
+
+TEST(ScrewMotionDeviation, IsZeroForFreeMotionOfTheModel) {
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  for (int k = 0; k < 3; ++k) {
+    const Range r = mu_range(run, k, 0.0, 10.0);
+    EXPECT_GT(r.n, 400) << "segment " << k;  // detection is enabled over most of the motion
+    EXPECT_LT(r.max, 1e-4) << "segment " << k;  // against steps of millimetres
+  }
+}
+
+TEST(ScrewMotionDeviation, GrowsAfterAContactOnlyOnTheTouchedSegment) {
+  for (int k = 0; k < 3; ++k) {
+    const double L = test::bajo3seg().stage(test::bajo3seg().segment_stages()[static_cast<size_t>(k)]).segment.length;
+    const SyntheticContact c{k, 2.5, 3.0 / 7.0 * L};
+    const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
+    const double lag = SmdOptions{}.filter.lag_s();
+    const Range before = mu_range(run, k, 0.0, 2.5 - lag);
+    const Range after = mu_range(run, k, 2.5 + lag, 4.5);
+    EXPECT_LT(before.max, 1e-4) << "segment " << k;
+    EXPECT_GT(after.min, 2e-3) << "segment " << k;  // a jump of millimetres (Fig. IV.2)
+    for (int j = 0; j < 3; ++j) {
+      if (j != k) {
+        EXPECT_LT(mu_range(run, j, 0.0, 10.0).max, 1e-4) << k << " " << j;
+      }
+    }
+  }
+}
+
+TEST(ScrewMotionDeviation, AdaptiveThresholdRisesAsTheSpeedFalls) {
+  // The propagated jitter scales as 1/|w|: slow motion must raise epsilon, not false alarms.
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  SegmentSmd smd(0.05, SmdOptions{});
+  double eps_slow = 0.0, eps_fast = 1e9, w_slow = 1e9, w_fast = 0.0;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    const SmdSample& s = smd.update(run.t[i], run.base[i][0].inverse() * run.end[i][0], run.psi[i][0],
+                                    run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    if (!s.enabled) continue;
+    if (s.omega < w_slow) { w_slow = s.omega; eps_slow = s.epsilon; }
+    if (s.omega > w_fast) { w_fast = s.omega; eps_fast = s.epsilon; }
+  }
+  ASSERT_GT(w_fast, 4.0 * w_slow);
+  EXPECT_GT(eps_slow, 2.0 * eps_fast);
+}
+
+TEST(ScrewMotionDeviation, GateDefaultsToTheIV15BoundOfTheFilter) {
+  SmdOptions o;
+  const double eps_s = o.tracker.jitter_angle * std::sqrt(2.0 / 3.0);
+  EXPECT_NEAR(o.zeta_used(), o.zeta_alpha * eps_s * o.filter.rate_hz * o.filter.slope_gain(), 1e-15);
+  o.zeta = 0.1;
+  EXPECT_EQ(o.zeta_used(), 0.1);
+}
+
+TEST(ScrewMotionDeviation, UpdateDoesNotAllocate) {
+  SyntheticTracker tracker{SyntheticTrackerOptions{}};
+  const SyntheticRun run = test::chapter4_run({}, &tracker);
+  SegmentSmd smd(0.049, SmdOptions{});
+  std::vector<Pose> X;
+  for (size_t i = 0; i < run.t.size(); ++i) X.push_back(run.base[i][1].inverse() * run.end[i][1]);
+  testing::AllocationScope scope;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    smd.update(run.t[i], X[i], run.psi[i][2], run.psi[i][3], run.psi_dot[i][2], run.psi_dot[i][3]);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+TEST(SmdOptions, RejectsBadValuesNamingTheField) {
+  std::string why;
+  SmdOptions o;
+  EXPECT_TRUE(o.is_valid(&why));
+  o.zeta_alpha = 0.5;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("zeta_alpha"), std::string::npos);
+  o = SmdOptions{};
+  o.window_q = 0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("window_q"), std::string::npos);
+  EXPECT_THROW(SegmentSmd(0.05, o), InputError);
+  EXPECT_THROW(SegmentSmd(-1.0, SmdOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace tendril::sensing
