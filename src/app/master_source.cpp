@@ -48,11 +48,15 @@ class CsvMaster final : public MasterSource {
 class ScriptedMaster final : public MasterSource {
  public:
   explicit ScriptedMaster(std::vector<Pose> stylus, double hold) : stylus_(std::move(stylus)), hold_(hold) {}
+  // The stylus rests at the identity (where Algorithm 1 registers) for kRest seconds, then
+  // steps through the targets.
+  static constexpr double kRest = 0.05;
+
   control::MasterSample sample(double t) const override {
     control::MasterSample s;
     s.clutch = true;
-    if (stylus_.empty()) return s;
-    const auto i = static_cast<size_t>(std::max(0.0, std::floor(t / hold_)));
+    if (stylus_.empty() || t < kRest) return s;
+    const auto i = static_cast<size_t>(std::floor((t - kRest) / hold_));
     s.X_mb_stylus = stylus_[std::min(i, stylus_.size() - 1)];
     return s;
   }

@@ -290,7 +290,10 @@ void Loop::event(double t, const char* what, int segment) {
 void Loop::input_tick(int k, double t) {
   const TrajectorySpec& tr = sc_.trajectory;
   if (mapping_) {
-    if (k == 0 && !master_) return;  // before the master exists: hold the start configuration
+    if (k == 0 && !master_) {  // set-up: start at the trajectory's configuration, if given
+      if (tr.from.size() == n_) psi_d_ = tr.from;
+      return;
+    }
     if (k % div_master_ == 0) {
       master_sample_ = master_->sample(t);
       kinematics::forward_kinematics(robot_, ws_, psi_d_);

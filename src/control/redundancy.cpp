@@ -17,6 +17,7 @@ bool RedundancyOptions::is_valid(const Robot& robot, std::string* why) const {
   };
   if (!(alpha >= 0.0) || !(xi >= 0.0)) return no("alpha, xi: must not be negative");
   if (!(eps_min > 0.0)) return no("eps_min: must be positive");
+  if (!(pivot_threshold >= 0.0) || !(max_damping >= 0.0)) return no("pivot_threshold, max_damping: must not be negative");
   if (!(length_scale > 0.0)) return no("length_scale: must be positive");
   if (!weights.empty() && static_cast<int>(weights.size()) != robot.num_psi()) {
     return no("weights: need one per configuration coordinate (" + std::to_string(robot.num_psi()) + ")");
@@ -87,9 +88,20 @@ void RedundancyResolver::solve_rows(int k, const Eigen::Ref<const VecX>& rhs, Ve
     }
     A(i, i) += eps_;
   }
+  // Damping for singularities other than straight segments (III.25 covers those).
+  Eigen::LDLT<Mat6> ldlt(A);
+  double pivot = 1e300;
+  for (int i = 0; i < k; ++i) pivot = std::min(pivot, std::abs(ldlt.vectorD()[i]) - eps_);
+  const double th = options_.pivot_threshold;
+  if (pivot < th) {
+    const double extra = options_.max_damping * (1.0 - std::max(pivot, 0.0) / th) * (1.0 - std::max(pivot, 0.0) / th);
+    if (extra > eps_) {
+      for (int i = 0; i < k; ++i) A(i, i) += extra - eps_;
+      ldlt.compute(A);
+    }
+  }
   Vec6 b = Vec6::Zero();
   b.head(k) = rhs.head(k);
-  const Eigen::LDLT<Mat6> ldlt(A);
   const Vec6 y = ldlt.solve(b);
   out.noalias() = J_rows_.topRows(k).transpose() * y.head(k);
   out.array() *= w_inv_.array();

@@ -198,7 +198,10 @@ TEST(Runner, TelemanipulationReachesScriptedTargets) {
   const Pose X0 = kinematics::forward_kinematics(robot, ws, sc.trajectory.from);
   sc.master.type = "targets";
   sc.master.hold = 6.0;
-  sc.master.targets = {Pose{X0.R * math::rot_x(5 * d), X0.p + Vec3(0.004, -0.003, 0.002)}};
+  // A reachable target: the tip pose of a nearby configuration.
+  VecX psi_target(6);
+  psi_target << 55 * d, 10 * d, 65 * d, 80 * d, 57 * d, -8 * d;
+  sc.master.targets = {kinematics::forward_kinematics(robot, ws, psi_target)};
   RunOptions opt;
   opt.write_files = false;
   opt.quiet = true;
@@ -206,12 +209,12 @@ TEST(Runner, TelemanipulationReachesScriptedTargets) {
   const RunResult r = run_scenario(sc, robot, sim, opt);
   EXPECT_LE(r.metrics.at("teleop.pos_error_mm.final"), 0.5);
   EXPECT_LE(r.metrics.at("teleop.ori_error_deg.final"), 1.0);
-  // The robot moved onto the target (5.4 mm and 5 deg away from the start).
+  // The robot moved onto the target (several millimetres away from the start).
   PlantTruth truth;
   sim.truth(truth);
   EXPECT_LT((truth.X_W_tip.p - sc.master.targets[0].p).norm(), 0.5e-3);
   EXPECT_LT(math::rotation_angle(truth.X_W_tip.R.transpose() * sc.master.targets[0].R), 1.0 * d);
-  EXPECT_GT((truth.X_W_tip.p - X0.p).norm(), 5e-3);
+  EXPECT_GT((sc.master.targets[0].p - X0.p).norm(), 5e-3);
 }
 
 TEST(Runner, AFailedRunLeavesNoRunFolder) {

@@ -32,6 +32,11 @@ struct RedundancyOptions {
   double xi = 20.0;
   double theta_star = 1.4835298641951802;  ///< 85 deg
   double eps_min = 1e-10;                   ///< keeps the inverse finite at exact singularities
+  /// Damping near any other singularity (numerical filtering, as in [70]): with l the smallest
+  /// pivot of the LDL^T factorisation of J W^-1 J^T (an estimate of its smallest eigenvalue),
+  /// eps >= max_damping (1 - l / pivot_threshold)^2 once l < pivot_threshold.
+  double pivot_threshold = 0.05;
+  double max_damping = 0.02;
   /// Translational rows are divided by this length so the damped inverse mixes m and rad
   /// consistently (eps is then dimensionless).
   double length_scale = 0.05;
