@@ -15,4 +15,3 @@ trajectory:
   coordinate: seg1.theta
   amplitude: 10
   frequency: 0.5
-metrics: [tracking]

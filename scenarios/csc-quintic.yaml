@@ -16,4 +16,3 @@ trajectory:
   to: [60, 15, 60, 30, 30, -30]
   start: 0.5
   duration: 5
-metrics: [tracking]

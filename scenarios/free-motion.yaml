@@ -13,4 +13,3 @@ trajectory:
   to: [45, 45, 45, -45, 45, 45]
   start: 0
   duration: 5
-metrics: [tracking]

@@ -801,7 +801,12 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
       schema = child_path(schema, st.key);
       dotted = next_dotted;
       if (last) {
-        cur[st.key] = value;
+        // An empty value (or null) removes the field: it takes its default again.
+        if (value.IsNull()) {
+          cur.remove(st.key);
+        } else {
+          cur[st.key] = value;
+        }
         break;
       }
       YAML::Node next = cur[st.key];
@@ -837,6 +842,10 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
 /// The shortest decimal text that reads back as exactly v.
 std::string num(double v) {
   char buf[40];
+  if (v == std::floor(v) && std::abs(v) < 1e15) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);  // whole numbers without an exponent: 1000, not 1e+03
+    return buf;
+  }
   for (int precision = 1; precision <= 17; ++precision) {
     std::snprintf(buf, sizeof buf, "%.*g", precision, v);
     if (std::strtod(buf, nullptr) == v) break;
@@ -1231,7 +1240,9 @@ std::string scenario_to_yaml(const Scenario& s) {
   e << YAML::Key << "metrics" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (const std::string& name : s.metrics) e << name;
   e << YAML::EndSeq;
-  e << YAML::Key << "checks" << YAML::Value << YAML::BeginSeq;
+  e << YAML::Key << "checks" << YAML::Value;
+  if (s.checks.empty()) e << YAML::Flow;
+  e << YAML::BeginSeq;
   for (const CheckSpec& ch : s.checks) {
     e << YAML::BeginMap;
     kv(e, "name", ch.name);

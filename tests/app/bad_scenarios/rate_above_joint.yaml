@@ -1,4 +1,5 @@
 name: bad
 rates:
   joint: 500
+  force: 250
   record: 1000
