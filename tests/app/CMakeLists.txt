@@ -34,5 +34,3 @@ endif()
 tendril_test(app_scenario_test SOURCES scenario_test.cpp DEPS tendril::app tendril::kinematics tendril::model)
 
 tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::kinematics)
-
-tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::kinematics)
