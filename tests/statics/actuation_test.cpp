@@ -55,7 +55,8 @@ TEST(ActuationForces, MinimumNormCarriesNoInternalLoad) {
   StaticsWorkspace sws(robot);
   std::mt19937_64 rng(43);
   for (int c = 0; c < 200; ++c) {
-    const VecX psi = random_psi(robot, rng, c + 2);  // bent configurations
+    // Bent configurations: at Theta = 0 tau is the continuous limit instead (ContinuousThroughStraight).
+    const VecX psi = random_psi(robot, rng, 2 + (c % 6));
     const VecX tau = statics::actuation_forces(robot, sws, psi, random_wrench(rng));
     Eigen::JacobiSVD<MatX> svd(sws.kin.J_joint.transpose(), Eigen::ComputeFullV);
     const int r = static_cast<int>(svd.rank());
