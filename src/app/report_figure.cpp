@@ -138,7 +138,7 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
     std::string text;
   };
   std::vector<Entry> legend;
-  const double legend_top = 14 + 1.4 * fs + 8;
+  const double legend_top = 14 + 1.2 * fs + 1.5 * fs;  // title line, then a gap
   double lx = 64, ly = legend_top;
   for (const ReportSeries& s : plot.series) {
     const double w = 26 + text_width(s.name, fs) + 18;
@@ -181,7 +181,9 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
   for (const ReportSeries& s : plot.series) one_unit = one_unit && s.unit == unit;
   const double top_abs = std::max(std::abs(y0), std::abs(y1));
   int e3 = top_abs > 0 ? static_cast<int>(std::floor(std::log10(top_abs) / 3.0)) * 3 : 0;
-  if (e3 < -9 || e3 > 9 || (e3 == 3 && top_abs < 1e4)) e3 = 0;  // 1000-9999 read fine as is
+  // Values from 0.1 to 9999 read fine as they are (0.8 rad, 250 N); smaller or larger ones get
+  // an SI prefix or a power of ten (0.004 m -> 4 mm).
+  if (e3 < -9 || e3 > 9 || (top_abs >= 0.1 && top_abs < 1e4)) e3 = 0;
   std::string y_unit;
   if (!one_unit) {
     std::string all;

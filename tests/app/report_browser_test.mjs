@@ -100,8 +100,9 @@ before(async () => {
   browser = await chromium.launch({
     executablePath: args.chromium,
     headless: true,
-    // Root in a container: no sandbox. WebGL through SwiftShader (no GPU here).
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-dev-shm-usage'],
+    // Root in a container: no sandbox. WebGL falls back to SwiftShader (no GPU here); forcing
+    // --use-angle=swiftshader would also move compositing to it and slow frames to a crawl.
+    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--disable-dev-shm-usage'],
   });
   page = await browser.newPage({ viewport: { width: 1440, height: 1000 }, deviceScaleFactor: 1 });
   page.on('console', (msg) => { if (msg.type() === 'error') console_errors.push(msg.text()); });
@@ -129,7 +130,9 @@ test('the replay advances when played and the picture changes with time', async 
   const first = await canvas_stats('#viewer canvas.viewer-canvas');
   const t0 = await page.evaluate(() => window.tendrilReport.store.t);
   await page.click('#controls .btn.play');
-  await page.waitForTimeout(900);
+  // Software rendering on a shared machine: wait for progress rather than a fixed time.
+  await page.waitForFunction(() => window.tendrilReport.store.t > 0.5 && window.tendrilReport.viewer.shown_frame() > 10,
+    null, { timeout: 20000 }).catch(() => {});
   const state = await page.evaluate(() => ({
     t: window.tendrilReport.store.t,
     playing: window.tendrilReport.store.playing,
@@ -137,7 +140,7 @@ test('the replay advances when played and the picture changes with time', async 
     clock: document.querySelector('#controls .clock').textContent,
     frame: window.tendrilReport.viewer.shown_frame(),
   }));
-  assert.ok(state.t > t0 + 0.3, `time went from ${t0} to ${state.t} s in 0.9 s of play`);
+  assert.ok(state.t > t0 + 0.3, `time went from ${t0} to ${state.t} s while playing`);
   assert.ok(state.slider > 0.3, `slider at ${state.slider}`);
   assert.ok(state.frame > 10, `3-D view shows frame ${state.frame}`);
   assert.match(state.clock, /^t = \d+\.\d{3} s/);
@@ -146,8 +149,9 @@ test('the replay advances when played and the picture changes with time', async 
   const last = await canvas_stats('#viewer canvas.viewer-canvas');
   assert.notEqual(last.hash, first.hash, 'the picture at the end equals the one at the start');
   // At the end segment 2 presses on the sphere: its contact markers and labels are shown.
-  const labels = await page.$$eval('.scene-label.contact', (els) =>
-    els.filter((e) => e.style.display !== 'none' && e.textContent).map((e) => e.textContent));
+  const labels = await page.$$eval('.scene-anchor', (els) =>
+    els.filter((e) => e.style.display !== 'none' && e.querySelector('.scene-label.contact'))
+      .map((e) => e.textContent));
   assert.ok(labels.includes('seg2 (plant)'), `contact labels: ${labels}`);
   await page.screenshot({ path: path.join(args.out, 'replay.png'), clip: await page.locator('#replay').boundingBox() });
 });
@@ -162,15 +166,29 @@ test('each plot has its series, drawn, with a legend entry and units', async () 
     const sel = `figure.plot[data-plot="${plot.id}"]`;
     const legend = await page.$$eval(`${sel} .u-legend .u-series .u-label`, (els) => els.map((e) => e.textContent));
     assert.deepEqual(legend, ['time', ...plot.names], `legend of plot ${plot.id}`);
-    const axis_labels = await page.$$eval(`${sel} .u-axis .u-label`, (els) => els.map((e) => e.textContent));
+    // uPlot draws its axes on the canvas: read their labels from the chart.
+    const axis_labels = await page.evaluate((k) => window.tendrilReport.plots[k].axes.map((a) => a.label), i);
+    assert.equal(axis_labels[0], 'time [s]');
+    // The unit, possibly SI-prefixed (m -> mm), closes the y label.
     for (const unit of plot.units) {
-      assert.ok(axis_labels.some((l) => l.includes(`[${unit}`) || l.includes(`, ${unit}`)), `unit ${unit} on the axes of ${plot.id}: ${axis_labels}`);
+      assert.ok(new RegExp(`[\\[ ](|n|\u00b5|m|k|M|G)${unit.replace(/[.*+?^${}()|[\]\\]/g, '\\$&')}[\\],]`).test(axis_labels[1]),
+        `unit ${unit} on the y axis of ${plot.id}: ${axis_labels[1]}`);
     }
-    const s = await canvas_stats(`${sel} canvas`, plot.colours);
-    assert.ok(s, `plot ${i} has no canvas`);
-    plot.names.forEach((name, k) => {
-      assert.ok(s.near[k] > 15, `series ${name} of ${plot.id}: ${s.near[k]} pixels of its colour ${plot.colours[k]}`);
-    });
+    // Each series alone (the others hidden, as a click on the legend does) leaves pixels of its
+    // colour on the canvas: series that lie on top of each other are checked too.
+    for (const [k, name] of plot.names.entries()) {
+      await page.evaluate(([p, only, n]) => {
+        const u = window.tendrilReport.plots[p];
+        for (let j = 1; j <= n; ++j) u.setSeries(j, { show: j === only + 1 });
+      }, [i, k, plot.names.length]);
+      const s = await canvas_stats(`${sel} canvas`, [plot.colours[k]]);
+      assert.ok(s, `plot ${plot.id} has no canvas`);
+      assert.ok(s.near[0] > 30, `series ${name} of ${plot.id}: ${s.near[0]} pixels of its colour ${plot.colours[k]}`);
+    }
+    await page.evaluate(([p, n]) => {
+      const u = window.tendrilReport.plots[p];
+      for (let j = 1; j <= n; ++j) u.setSeries(j, { show: true });
+    }, [i, plot.names.length]);
   }
 });
 

@@ -12,9 +12,26 @@ const AXIS = {
   labelFont: '12px system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif',
 };
 
-function axis_label(plot) {
+const PREFIXES = { '-9': 'n', '-6': '\u00b5', '-3': 'm', '3': 'k', '6': 'M', '9': 'G' };
+const PREFIXABLE = new Set(['m', 'N', 's', 'rad', 'Pa', 'V', 'A', 'W', 'J', 'Hz', 'g']);
+
+// The y axis in SI-prefixed units when the values are small or large (m -> mm), as in the
+// static figures: { factor, unit } with displayed value = value * factor.
+function axis_scale(plot) {
   const units = [...new Set(plot.series.map((s) => s.unit).filter((u) => u))];
-  const unit = units.length ? ` [${units.join(', ')}]` : '';
+  let top = 0;
+  for (const s of plot.series) for (const v of s.values) if (v !== null) top = Math.max(top, Math.abs(v));
+  const e3 = top > 0 ? Math.floor(Math.log10(top) / 3) * 3 : 0;
+  const head = units.length === 1 ? units[0].split(/[/\u00b7*^ ]/)[0] : '';
+  // As in the SVG figures: 0.1 to 9999 read fine as they are, others get a prefix.
+  if (units.length === 1 && PREFIXES[e3] && PREFIXABLE.has(head) && !(top >= 0.1 && top < 1e4)) {
+    return { factor: 10 ** -e3, unit: PREFIXES[e3] + units[0] };
+  }
+  return { factor: 1, unit: units.join(', ') };
+}
+
+function axis_label(plot, scale) {
+  const unit = scale.unit ? ` [${scale.unit}]` : '';
   return `${plot.y_label || ''}${unit}`.trim();
 }
 
@@ -59,6 +76,7 @@ function make_chart(plot, data, store, card) {
     holder.append(el('p', { class: 'empty' }, 'No samples.'));
     return null;
   }
+  const scale = axis_scale(plot);
   const opts = {
     width: Math.max(holder.clientWidth, 300),
     height: 250,
@@ -72,12 +90,16 @@ function make_chart(plot, data, store, card) {
         width: 1.6,
         spanGaps: false,
         points: { show: false },
-        value: (u, v) => fmt(v, s.unit),
+        value: (u, v) => (scale.factor !== 1 && v !== null && v !== undefined
+          ? fmt(v * scale.factor, scale.unit) : fmt(v, s.unit)),
       })),
     ],
     axes: [
       { ...AXIS, label: 'time [s]', labelSize: 22 },
-      { ...AXIS, label: axis_label(plot), labelSize: 22, size: 64 },
+      {
+        ...AXIS, label: axis_label(plot, scale), labelSize: 22, size: 64,
+        values: (u, ticks) => ticks.map((v) => Number((v * scale.factor).toPrecision(6)).toString()),
+      },
     ],
     cursor: { sync: { key: 'tendril-time' }, drag: { x: true, y: false } },
     legend: { live: true },

@@ -3,6 +3,7 @@
 // Robot links in the 3-D view (distinct from the plot palette so links do not read as signals).
 export const LINK_COLOURS = ['#2f6fb5', '#1f9e89', '#e0a12f', '#8e5cc2', '#d1495b', '#4c8c2b'];
 export const OBSTACLE_COLOUR = '#e07b39';
+export const TUBE_COLOUR = '#7d8fa3';
 export const CONTACT_COLOUR = '#d7263d';
 export const ESTIMATE_COLOUR = '#7b2cbf';
 export const TARGET_COLOUR = '#7b2cbf';
@@ -13,7 +14,9 @@ export function el(tag, attrs = {}, ...children) {
   for (const [k, v] of Object.entries(attrs)) {
     if (v === undefined || v === null || v === false) continue;
     if (k.startsWith('on') && typeof v === 'function') e.addEventListener(k.slice(2), v);
-    else if (k === 'style' && typeof v === 'object') Object.assign(e.style, v);
+    else if (k === 'style' && typeof v === 'object') {
+      for (const [name, value] of Object.entries(v)) e.style.setProperty(name.replace(/[A-Z]/g, (c) => `-${c.toLowerCase()}`), value);
+    }
     else e.setAttribute(k, v === true ? '' : String(v));
   }
   for (const c of children.flat()) {

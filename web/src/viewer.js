@@ -4,14 +4,14 @@
 
 import {
   ArrowHelper, BufferGeometry, CatmullRomCurve3, Color, CylinderGeometry, DirectionalLight,
-  DoubleSide, Float32BufferAttribute, GridHelper, Group, HemisphereLight, InstancedMesh,
+  DoubleSide, Float32BufferAttribute, FrontSide, GridHelper, Group, HemisphereLight, InstancedMesh,
   LatheGeometry, Line, LineBasicMaterial, LineDashedMaterial, Matrix4, Mesh, MeshBasicMaterial,
   MeshStandardMaterial, PerspectiveCamera, PlaneGeometry, Quaternion, Scene, SphereGeometry,
   TubeGeometry, Vector2, Vector3, WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DObject, CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
-import { LINK_COLOURS, OBSTACLE_COLOUR, CONTACT_COLOUR, ESTIMATE_COLOUR, TARGET_COLOUR, el } from './util.js';
+import { LINK_COLOURS, OBSTACLE_COLOUR, TUBE_COLOUR, CONTACT_COLOUR, ESTIMATE_COLOUR, TARGET_COLOUR, el } from './util.js';
 
 const Z_UP = new Vector3(0, 0, 1);
 const Y_UP = new Vector3(0, 1, 0);
@@ -54,18 +54,20 @@ function scene_extent(data) {
   return { lo, hi, centre, size };
 }
 
+// A label for a CSS2DObject: the renderer positions the outer element (its inline transform),
+// the inner one carries the look and the offset from the anchor point.
 function label_element(text, cls) {
-  const e = el('div', { class: `scene-label ${cls}` }, text);
-  return e;
+  return el('div', { class: 'scene-anchor' }, el('span', { class: `scene-label ${cls}` }, text));
 }
 
 function obstacle_mesh(o, extent) {
-  const colour = new Color(OBSTACLE_COLOUR);
+  const colour = new Color(o.kind === 'tube' ? TUBE_COLOUR : OBSTACLE_COLOUR);
+  // Translucent: the robot stays visible behind and inside an obstacle.
   const material = new MeshStandardMaterial({
-    color: colour, transparent: true, opacity: 0.28, roughness: 0.6, metalness: 0.0,
-    depthWrite: false, side: DoubleSide,
+    color: colour, transparent: true, opacity: o.kind === 'plane' ? 0.14 : 0.2, roughness: 0.7,
+    metalness: 0.0, depthWrite: false, side: o.kind === 'plane' ? DoubleSide : FrontSide,
   });
-  const wire = new MeshBasicMaterial({ color: colour, wireframe: true, transparent: true, opacity: 0.18, depthWrite: false });
+  const wire = new MeshBasicMaterial({ color: colour, wireframe: true, transparent: true, opacity: 0.12, depthWrite: false });
   const axis = new Vector3(...o.axis).normalize();
   const group = new Group();
   group.name = o.name || o.kind;
@@ -175,7 +177,7 @@ export function create_viewer(container, data, store) {
   const cell = 0.01;
   const cells = Math.max(4, Math.ceil((2 * Math.max(Math.abs(extent.lo.x), Math.abs(extent.hi.x),
     Math.abs(extent.lo.y), Math.abs(extent.hi.y)) + 0.02) / cell / 2) * 2);
-  const grid = new GridHelper(cells * cell, cells, 0xb8c2cc, 0xdde3e9);
+  const grid = new GridHelper(cells * cell, cells, 0xc3ccd5, 0xe1e6eb);
   grid.quaternion.setFromUnitVectors(Y_UP, Z_UP);
   scene.add(grid);
   const base_axes = frame_marker(0.008, 0.00035);
@@ -188,9 +190,10 @@ export function create_viewer(container, data, store) {
     scene.add(mesh);
     if (o.name) {
       const label = new CSS2DObject(label_element(o.name, 'obstacle'));
-      // Local y is the obstacle's axis (world z for a sphere): the label sits at its top.
-      const top = o.kind === 'sphere' ? 1.15 * o.radius : o.kind === 'plane' ? 0 : 0.5 * o.length;
-      label.position.set(0, top, 0);
+      // Local y is the obstacle's axis (world z for a sphere): the label sits under it, out
+      // of the way of contact labels, which are mostly on top.
+      const bottom = o.kind === 'sphere' ? -1.05 * o.radius : o.kind === 'plane' ? 0 : -0.5 * o.length;
+      label.position.set(0, bottom, 0);
       mesh.add(label);
     }
   }
@@ -210,7 +213,9 @@ export function create_viewer(container, data, store) {
       const g = new CylinderGeometry(link.disk_radius, link.disk_radius,
         Math.max(link.disk_thickness, link.radius * 0.4), 32);
       g.rotateX(Math.PI / 2);  // disk normal along local z
-      disks = new InstancedMesh(g, new MeshStandardMaterial({ color: 0xe9edf1, roughness: 0.5, metalness: 0.2 }), max_disks);
+      // Disks tinted with their link's colour, so the segments read apart.
+      const tint = colour.clone().lerp(new Color(0xffffff), 0.55);
+      disks = new InstancedMesh(g, new MeshStandardMaterial({ color: tint, roughness: 0.45, metalness: 0.15 }), max_disks);
       disks.count = 0;
       scene.add(disks);
     }
@@ -280,8 +285,10 @@ export function create_viewer(container, data, store) {
   };
   function set_view(name) {
     const dir = views[name].clone().normalize();
-    const radius = s / 2;
-    const distance = (radius / Math.sin((camera.fov * Math.PI) / 360)) * 1.05;
+    // The box's half-diagonal overstates what must fit: 0.92 of it frames the robot snugly.
+    const radius = 0.46 * s;
+    const fov = (Math.min(camera.fov, camera.fov * camera.aspect) * Math.PI) / 360;
+    const distance = radius / Math.tan(fov);
     controls.target.copy(extent.centre);
     camera.position.copy(extent.centre).addScaledVector(dir, distance);
     camera.lookAt(extent.centre);
@@ -343,7 +350,9 @@ export function create_viewer(container, data, store) {
       mk.mesh.visible = true;
       mk.mesh.material = c.estimated ? estimate_material : measured_material;
       mk.mesh.position.set(...c.p);
-      mk.label.element.textContent = c.label;
+      const text = mk.label.element.firstChild;
+      text.textContent = c.label;
+      text.classList.toggle('estimated', !!c.estimated);
       mk.label.visible = true;
       const fl = c.f ? Math.hypot(...c.f) : 0;
       if (fl > 0 && force_scale > 0) {
