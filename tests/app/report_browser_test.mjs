@@ -6,6 +6,7 @@
 // Writes the fixture's demo report into DIR/run, opens it from the file system and checks
 // what a person would see: no console errors, no network requests, a 3-D canvas that is not
 // blank, a replay that advances and changes the picture, every plot with all of its series.
+// Also opens a report with no frames and no plots, and one SVG figure.
 // Keeps DIR/report.png (the whole page), DIR/replay.png and DIR/figure-tip-position.png.
 // Exits 77 (CTest: skipped) when Chromium is not installed.
 
@@ -208,6 +209,24 @@ test('the page made no network request and logged no console error', async () =>
   assert.deepEqual(others, [], 'requests other than the page itself');
   assert.deepEqual(console_errors, [], 'console errors');
   console.log(`screenshots: ${path.join(args.out, 'report.png')}, ${path.join(args.out, 'replay.png')}`);
+});
+
+test('a report with no frames and no plots opens cleanly and says so', async () => {
+  const dir = path.join(args.out, 'minimal');
+  fs.rmSync(dir, { recursive: true, force: true });
+  const made = spawnSync(args.demo, ['--minimal', dir], { encoding: 'utf8' });
+  assert.equal(made.status, 0, made.stderr);
+  const p = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+  const errors = [];
+  p.on('console', (msg) => { if (msg.type() === 'error') errors.push(msg.text()); });
+  p.on('pageerror', (err) => errors.push(`uncaught: ${err.message}`));
+  await p.goto(pathToFileURL(path.join(dir, 'report.html')).href);
+  await p.waitForFunction(() => window.tendrilReport && window.tendrilReport.ready, null, { timeout: 20000 });
+  assert.match(await p.textContent('#viewer'), /no robot shapes/);
+  assert.match(await p.textContent('#plots'), /no signals/);
+  assert.match(await p.textContent('#results'), /run\.ticks/);
+  assert.deepEqual(errors, []);
+  await p.close();
 });
 
 test('a static SVG figure opens and shows its curves', async () => {
