@@ -254,7 +254,10 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
        "</text>\n";
 
   // Events: dashed lines, labels staggered so neighbours do not overlap.
-  o += "<g class=\"events\" font-size=\"" + px(fs * 0.85) + "\" fill=\"#616e7c\">\n";
+  // Labels with a white halo, so they stay legible over the curves.
+  o += "<g class=\"events\" font-size=\"" + px(fs * 0.85) +
+       "\" fill=\"#52606d\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\" "
+       "stroke-linejoin=\"round\">\n";
   double last_end = -1e9;
   int row = 0;
   for (const ReportEvent& e : events) {

@@ -62,7 +62,17 @@ function events_hook(events) {
       row = x < last_end + 6 * dpr ? (row + 1) % 3 : 0;
       const flip = x + 4 * dpr + w > left + width;
       ctx.textAlign = flip ? 'right' : 'left';
-      ctx.fillText(e.label, flip ? x - 4 * dpr : x + 4 * dpr, top + (12 + 13 * row) * dpr);
+      const tx = flip ? x - 4 * dpr : x + 4 * dpr, ty = top + (12 + 13 * row) * dpr;
+      // A white halo keeps the label legible over the curves.
+      ctx.setLineDash([]);
+      ctx.lineWidth = 3 * dpr;
+      ctx.strokeStyle = 'rgba(255, 255, 255, 0.9)';
+      ctx.lineJoin = 'round';
+      ctx.strokeText(e.label, tx, ty);
+      ctx.fillText(e.label, tx, ty);
+      ctx.strokeStyle = '#9aa5b1';
+      ctx.lineWidth = dpr;
+      ctx.setLineDash([4 * dpr, 3 * dpr]);
       last_end = Math.max(last_end, flip ? x : x + 4 * dpr + w);
     }
     ctx.restore();
