@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "tendril/kinematics/constrained.hpp"
+#include "tendril/kinematics/segment.hpp"
+#include "tendril/model/robot.hpp"
 #include "tendril/sensing/screw.hpp"
 
 namespace tendril::sensing {
@@ -27,12 +30,40 @@ bool ContactLocationOptions::is_valid(std::string* why) const {
 
 namespace {
 
-Vec3 predicted_isa(double L, double sigma, double theta_c, double delta_c, const ContactSample& s) {
-  Vec3 p, v, w;
-  segment_model_twist(L, sigma, theta_c, delta_c, s.theta, s.delta, s.theta_dot, s.delta_dot, p,
-                      v, w);
-  return screw_axis(p, v, w).r;  // IV.9; r = 0 when the command is at rest
-}
+// The constrained model of one guessed sigma (II.26-II.37) with the contact frame and the
+// fixed part's bend computed once for the whole window.
+struct GuessedContact {
+  GuessedContact(double L, double sigma, double theta_c, double delta_c)
+      : L_rem(L - sigma), beta_sigma((model::kTheta0 - theta_c) * (sigma / L)), free(sigma <= 0.0) {
+    if (!free) X_BC = kinematics::contact_frame(L, sigma, theta_c, delta_c);
+  }
+  // ISA point (IV.9) predicted for the commanded motion of sample s.
+  Vec3 isa(const ContactSample& s) const {
+    Pose X;
+    Mat62 J;
+    Vec3 p, v, w;
+    if (free) {
+      kinematics::segment_pose_jacobian(L_rem, s.theta, s.delta, X, J);
+      p = X.p;
+      v.noalias() = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
+      w.noalias() = J.bottomRows<3>() * Vec2(s.theta_dot, s.delta_dot);
+    } else {
+      // The remainder bends by beta_rem = (theta_0 - theta) - beta_sigma (constrained.hpp).
+      const double beta_rem = (model::kTheta0 - s.theta) - beta_sigma;
+      kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_rem, s.delta, X, J);
+      p.noalias() = X_BC.R * X.p;
+      p += X_BC.p;
+      const Vec3 v_C = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
+      const Vec3 w_C = J.bottomRows<3>() * Vec2(s.theta_dot, s.delta_dot);
+      v.noalias() = X_BC.R * v_C;
+      w.noalias() = X_BC.R * w_C;
+    }
+    return screw_axis(p, v, w).r;  // r = 0 when the command is at rest
+  }
+  double L_rem, beta_sigma;
+  bool free;
+  Pose X_BC;
+};
 
 struct Cost {
   double mean_mu = 0.0;   // mean |r - r_bar|
@@ -42,8 +73,9 @@ struct Cost {
 Cost cost_at(double L, double sigma, double theta_c, double delta_c,
              std::span<const ContactSample> window) {
   Cost c;
+  const GuessedContact model(L, sigma, theta_c, delta_c);
   for (const ContactSample& s : window) {
-    const double e2 = (predicted_isa(L, sigma, theta_c, delta_c, s) - s.r_sensed).squaredNorm();
+    const double e2 = (model.isa(s) - s.r_sensed).squaredNorm();
     c.mean_mu += std::sqrt(e2);
     c.mean_mu2 += e2;
   }
@@ -61,10 +93,12 @@ struct Local {
 Local local_at(double L, double sigma, double h, double theta_c, double delta_c,
                std::span<const ContactSample> window) {
   Local o;
+  const GuessedContact m_minus(L, sigma - h, theta_c, delta_c), m_0(L, sigma, theta_c, delta_c),
+      m_plus(L, sigma + h, theta_c, delta_c);
   for (const ContactSample& s : window) {
-    const Vec3 r_m = predicted_isa(L, sigma - h, theta_c, delta_c, s);
-    const Vec3 r_0 = predicted_isa(L, sigma, theta_c, delta_c, s);
-    const Vec3 r_p = predicted_isa(L, sigma + h, theta_c, delta_c, s);
+    const Vec3 r_m = m_minus.isa(s);
+    const Vec3 r_0 = m_0.isa(s);
+    const Vec3 r_p = m_plus.isa(s);
     o.j_minus += (r_m - s.r_sensed).squaredNorm();
     const double e2 = (r_0 - s.r_sensed).squaredNorm();
     o.j0 += e2;
@@ -119,19 +153,18 @@ void estimate_contact_location(double L, int intervals, double theta_c, double d
   const double lo = std::max(0.0, L * (best2 - 1) / N), hi = std::min(L, L * (best2 + 1) / N);
   sigma = std::clamp(sigma, lo, hi);
 
-  // Two Newton steps on J with central differences, kept inside the bracket.
+  // One Newton step on J with central differences, kept inside the bracket; then the
+  // residual and the Gauss-Newton curvature at the result.
   const double h = 0.02 * spacing;
-  Local loc;
-  for (int it = 0; it < 2; ++it) {
-    const double s_eval = std::clamp(sigma, h, L - h);
-    loc = local_at(L, s_eval, h, theta_c, delta_c, window);
-    const double d1 = (loc.j_plus - loc.j_minus) / (2.0 * h);
-    const double d2 = (loc.j_plus - 2.0 * loc.j0 + loc.j_minus) / (h * h);
-    if (!(d2 > 0.0)) break;
+  double s_eval = std::clamp(sigma, h, L - h);
+  Local loc = local_at(L, s_eval, h, theta_c, delta_c, window);
+  const double d1 = (loc.j_plus - loc.j_minus) / (2.0 * h);
+  const double d2 = (loc.j_plus - 2.0 * loc.j0 + loc.j_minus) / (h * h);
+  if (d2 > 0.0) {
     sigma = std::clamp(s_eval - d1 / d2, lo, hi);
+    s_eval = std::clamp(sigma, h, L - h);
+    loc = local_at(L, s_eval, h, theta_c, delta_c, window);
   }
-  const double s_final = std::clamp(sigma, h, L - h);
-  loc = local_at(L, s_final, h, theta_c, delta_c, window);
   out.sigma = sigma;
   out.mean_smd_min = loc.mean_mu;
   const double n = static_cast<double>(window.size());

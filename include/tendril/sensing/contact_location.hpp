@@ -7,7 +7,7 @@
 // every window sample; the mean SMD  mu_j = mean_t |r_j(t) - r_bar(t)|  is the table entry of
 // Tables IV.1-IV.3 and the smallest marks the disk.
 // Continuous refinement: the mean squared SMD J(sigma) is interpolated by a parabola through
-// the discrete minimum and its neighbours, then polished by two Newton steps with central
+// the discrete minimum and its neighbours, then polished by one Newton step with central
 // differences. Uncertainty: Gauss-Newton, var(sigma) = s^2 / sum_t |dr/dsigma|^2 with
 // s^2 = n J_min / (3 n - 1), inflated by the number of correlated samples (the filter
 // window): the residuals of neighbouring samples share most of their tracker noise.

@@ -1,0 +1,88 @@
+// Benchmarks of the sensing layer (names fixed by INTERFACES.md), on synthetic tracker data of
+// bajo3seg along the Ch. IV trajectory (sensing/synthetic.hpp).
+
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "bench_support.hpp"
+#include "tendril/model/loader.hpp"
+#include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/smd.hpp"
+#include "tendril/sensing/synthetic.hpp"
+
+namespace {
+
+using namespace tendril;
+
+struct SegmentSamples {
+  std::vector<Pose> X_BG;
+  std::vector<double> t, theta, delta, theta_dot, delta_dot;
+};
+
+// Segment 2 of a noisy Ch. IV run with a contact at disk 3 at t = 2.5 s.
+SegmentSamples segment2_samples(const model::Robot& robot) {
+  VecX a, b;
+  sensing::chapter4_trajectory(a, b);
+  sensing::SyntheticTracker tracker{sensing::SyntheticTrackerOptions{}};
+  const sensing::SyntheticContact contact{1, 2.5, 3.0 / 7.0 * 0.049};
+  const sensing::SyntheticRun run = sensing::synthetic_run(
+      robot, a, b, 5.0, 125.0, std::span<const sensing::SyntheticContact>(&contact, 1), &tracker);
+  SegmentSamples s;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    s.X_BG.push_back(run.base[i][1].inverse() * run.end[i][1]);
+    s.t.push_back(run.t[i]);
+    s.theta.push_back(run.psi[i][2]);
+    s.delta.push_back(run.psi[i][3]);
+    s.theta_dot.push_back(run.psi_dot[i][2]);
+    s.delta_dot.push_back(run.psi_dot[i][3]);
+  }
+  return s;
+}
+
+// One SMD update of one segment: filter, model twist, both ISAs, threshold, Algorithm 4.
+void sensing_bajo3seg_smd_update(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  sensing::SegmentSmd smd(robot.stage(robot.segment_stages()[1]).segment.length, sensing::SmdOptions{});
+  const size_t first = 100, last = 600;  // inside the motion
+  for (size_t i = 0; i < first; ++i) smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
+  size_t i = first;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    const sensing::SmdSample& out =
+        smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
+    benchmark::DoNotOptimize(out.mu);
+    if (++i == last) i = first;
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+}
+BENCHMARK(sensing_bajo3seg_smd_update)->Name("sensing.bajo3seg.smd_update");
+
+// Algorithm 5 over d0 ... d7 with the sigma refinement, 0.5 s window at 125 Hz (63 samples).
+void sensing_bajo3seg_contact_estimate(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  sensing::SegmentSmd smd(0.049, sensing::SmdOptions{});
+  std::vector<sensing::ContactSample> window;
+  for (size_t i = 0; i < s.t.size(); ++i) {
+    const sensing::SmdSample& o = smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
+    if (o.valid && o.t > 2.55 && window.size() < 63) {
+      const sensing::SmdHistorySample& h = smd.history(smd.state().samples - 1);
+      window.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
+    }
+  }
+  const double theta_c = s.theta[static_cast<size_t>(2.5 * 125)], delta_c = s.delta[static_cast<size_t>(2.5 * 125)];
+  sensing::ContactLocationOptions opts;
+  sensing::ContactEstimate est;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    sensing::estimate_contact_location(0.049, 7, theta_c, delta_c, window, opts, est);
+    benchmark::DoNotOptimize(est.sigma);
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+  state.counters["window"] = static_cast<double>(window.size());
+}
+BENCHMARK(sensing_bajo3seg_contact_estimate)->Name("sensing.bajo3seg.contact_estimate");
+
+}  // namespace
