@@ -33,8 +33,9 @@ stage "release tests"
 ctest --test-dir build --output-on-failure --no-tests=error --parallel "$jobs"
 
 stage "sanitizer build (address, undefined)"
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release -DTENDRIL_SANITIZE=ON \
-  -DTENDRIL_BUILD_TESTS=ON -DTENDRIL_BUILD_BENCHMARKS=OFF "${launcher[@]}"
+# -O1, as the sanitizers' documentation recommends: quicker to build, still fast enough to run.
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+  -DTENDRIL_SANITIZE=ON -DTENDRIL_BUILD_TESTS=ON -DTENDRIL_BUILD_BENCHMARKS=OFF "${launcher[@]}"
 cmake --build build/sanitize --parallel "$jobs"
 
 stage "sanitizer tests (unit, cli)"
