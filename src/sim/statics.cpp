@@ -755,7 +755,8 @@ void StaticsSolver::assemble(const StaticsInput& in, const double* x, double* r)
 }
 
 void StaticsSolver::evaluate(const StaticsInput& in, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r) {
-  integrate(in, x.data(), false);
+  // Records the nodes: the last evaluation of a converged Newton run is at the solution.
+  integrate(in, x.data(), true);
   assemble(in, x.data(), r.data());
   ++result_.evaluations;
 }
@@ -775,9 +776,11 @@ void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
   // Base point: r_ at x_ is current. Algebraic columns (coupled actuator positions) need
   // only the assembly; the others a full integration.
   r_base_.head(n) = r_.head(n);
-  integrate(in, x_.data(), false);
-  ++result_.evaluations;
   const int alg0 = 6 + num_mech_, alg1 = base_unknowns_;
+  if (alg1 > alg0) {
+    integrate(in, x_.data(), false);
+    ++result_.evaluations;
+  }
   for (int j = alg0; j < alg1; ++j) {
     const double xj = x_[j];
     const double h = options_.fd_step * std::max(1.0, std::abs(xj));
@@ -820,7 +823,10 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
     ++result_.iterations;
     dx_.head(n) = -r_.head(n);
     lu_solve(lu_, n, piv_, dx_.data());
-    if (!dx_.head(n).allFinite()) return false;
+    if (!dx_.head(n).allFinite()) {
+      evaluate(in, x_.head(n), r_.head(n));
+      return false;
+    }
     const double sq0 = sq_norm(r_.data(), n);
     double alpha = 1.0, sq_try = 0.0;
     bool accepted = false;
@@ -837,6 +843,7 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
     if (!accepted) {
       if (fresh) {
         state_.x.head(n) = x_.head(n);
+        evaluate(in, x_.head(n), r_.head(n));  // leave the records at state_.x
         return false;
       }
       refresh_jacobian(in);
@@ -868,6 +875,7 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
     factor();
   }
   state_.x.head(n) = x_.head(n);
+  evaluate(in, x_.head(n), r_.head(n));
   return false;
 }
 
@@ -995,7 +1003,7 @@ const StaticsResult& StaticsSolver::solve_with_active_sets(const StaticsInput& i
   for (int round = 0; round < options_.max_active_set_rounds; ++round) {
     ok = run_newton(in);
     if (!ok) break;
-    integrate(in, state_.x.data(), true);  // nodes for the contact scan, lengths for friction
+    // The nodes and lengths of the last evaluation (at the solution) feed the scans.
     const bool c = contact_pass(in);
     const bool f = friction_pass(in);
     if (!c && !f) break;
@@ -1010,7 +1018,7 @@ void StaticsSolver::finish(const StaticsInput& in) {
   const double ls = options_.length_scale;
   const double lam = in.load_scale;
   const int n = num_unknowns();
-  integrate(in, state_.x.data(), true);
+  // integrate() of the last evaluation was at state_.x (converged or not).
   assemble(in, state_.x.data(), r_.data());
   result_.residual = inf_norm(r_.data(), n);
   result_.backbone_tension.setZero();
