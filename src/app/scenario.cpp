@@ -42,7 +42,8 @@ struct Context {
   std::string base_dir;
   double length_divisor = 1.0;  // file length unit -> m: divide (exact for mm: correctly rounded)
   bool degrees = false;
-  std::vector<std::pair<std::string, std::string>> overrides;  // (field path set, the --set argument)
+  std::vector<std::pair<std::string, std::string>>
+      overrides;  // (field path set, the --set argument)
 };
 
 /// A YAML node with the path of the field it holds and the 1-based line to report.
@@ -53,39 +54,45 @@ struct Field {
 };
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kRateTolerance = 1e-9;       // relative: joint / rate must be this close to an integer
-constexpr double kRotationTolerance = 1e-6;   // |R^T R - I| accepted for a given rotation matrix
-constexpr double kUnitTolerance = 1e-6;       // |‖axis‖ - 1| accepted (then normalised)
-constexpr double kQuaternionTolerance = 1e-3; // |‖q‖ - 1| accepted in a master CSV (then normalised)
+constexpr double kRateTolerance = 1e-9;  // relative: joint / rate must be this close to an integer
+constexpr double kRotationTolerance = 1e-6;  // |R^T R - I| accepted for a given rotation matrix
+constexpr double kUnitTolerance = 1e-6;      // |‖axis‖ - 1| accepted (then normalised)
+constexpr double kQuaternionTolerance =
+    1e-3;  // |‖q‖ - 1| accepted in a master CSV (then normalised)
 
 // ---- the schema: allowed keys of every mapping, by schema path ("a.b", lists as "a[]") ----
 
 const std::map<std::string, std::vector<std::string>>& schema_maps() {
   static const std::map<std::string, std::vector<std::string>> maps = {
       {"",
-       {"name", "description", "robot", "duration", "seed", "units", "angles", "rates", "environment", "plant",
-        "controller", "trajectory", "master", "metrics", "checks"}},
+       {"name", "description", "robot", "duration", "seed", "units", "angles", "rates",
+        "environment", "plant", "controller", "trajectory", "master", "metrics", "checks"}},
       {"rates", {"joint", "config", "tracker", "force", "master", "record", "replay"}},
       {"environment", {"obstacles"}},
       {"environment.obstacles[]",
-       {"type", "name", "center", "axis", "radius", "length", "bend_radius", "bend_angle", "rpy", "stiffness",
-        "appear", "disappear"}},
-      {"plant", {"ideal", "gravity", "mu", "backlash", "servo", "load_cells", "tracker", "tip_force_sensor", "tip_wrench"}},
+       {"type", "name", "center", "axis", "radius", "length", "bend_radius", "bend_angle", "rpy",
+        "stiffness", "appear", "disappear"}},
+      {"plant",
+       {"ideal", "gravity", "mu", "backlash", "servo", "load_cells", "tracker", "tip_force_sensor",
+        "tip_wrench"}},
       {"plant.servo", {"kp", "kd", "velocity_limit", "acceleration_limit"}},
       {"plant.load_cells", {"noise", "offset"}},
       {"plant.tracker",
-       {"enabled", "bias_position_rms", "bias_angle_rms", "jitter_position_rms", "jitter_angle_rms", "latency",
-        "dropout_rate", "five_dof"}},
+       {"enabled", "bias_position_rms", "bias_angle_rms", "jitter_position_rms", "jitter_angle_rms",
+        "latency", "dropout_rate", "five_dof"}},
       {"plant.tip_wrench", {"wrench", "start", "stop"}},
       {"controller", {"type", "csc", "compensation", "teleop", "fixture", "reaction"}},
       {"controller.csc", {"kp", "kd"}},
       {"controller.teleop",
-       {"v_max", "v_min", "eps_p", "lambda_p", "omega_max", "omega_min", "eps_o", "lambda_o", "task",
-        "joint_limit_weights", "q_dot_max"}},
+       {"v_max", "v_min", "eps_p", "lambda_p", "omega_max", "omega_min", "eps_o", "lambda_o",
+        "task", "joint_limit_weights", "q_dot_max"}},
       {"controller.fixture", {"type", "kd"}},
-      {"trajectory", {"type", "from", "to", "waypoints", "start", "duration", "coordinate", "amplitude", "frequency"}},
+      {"trajectory",
+       {"type", "from", "to", "waypoints", "start", "duration", "coordinate", "amplitude",
+        "frequency"}},
       {"master",
-       {"type", "file", "targets", "hold", "scale", "R_0mb", "R_t", "rotation_frame", "fixed_orientation"}},
+       {"type", "file", "targets", "hold", "scale", "R_0mb", "R_t", "rotation_frame",
+        "fixed_orientation"}},
       {"master.targets[]", {"position", "rpy", "rotation"}},
       {"checks[]", {"name", "metric", "op", "limit"}},
   };
@@ -94,7 +101,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
 
 /// Keys whose value is a list (schema path of the list itself).
 const std::set<std::string>& schema_lists() {
-  static const std::set<std::string> lists = {"environment.obstacles", "master.targets", "checks", "metrics"};
+  static const std::set<std::string> lists = {"environment.obstacles", "master.targets", "checks",
+                                              "metrics"};
   return lists;
 }
 
@@ -109,13 +117,17 @@ std::vector<std::string> sorted(std::vector<std::string> v) {
   return v;
 }
 
-const std::vector<std::string>& allowed_keys(const std::string& schema_path) { return schema_maps().at(schema_path); }
+const std::vector<std::string>& allowed_keys(const std::string& schema_path) {
+  return schema_maps().at(schema_path);
+}
 
 std::string child_path(const std::string& parent, const std::string& key) {
   return parent.empty() ? key : parent + "." + key;
 }
 
-std::string index_path(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string index_path(const std::string& path, size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
 
 // ---- errors ----
 
@@ -131,24 +143,31 @@ int line_of(const YAML::Node& n, int fallback) {
   return l >= 0 ? l + 1 : fallback;
 }
 
-[[noreturn]] void fail(const Context& c, int line, const std::string& path, const std::string& rule) {
+[[noreturn]] void fail(const Context& c, int line, const std::string& path,
+                       const std::string& rule) {
   for (auto it = c.overrides.rbegin(); it != c.overrides.rend(); ++it) {
-    if (covers(it->first, path)) throw InputError(c.source + ": --set " + it->second + ": " + path + ": " + rule);
+    if (covers(it->first, path))
+      throw InputError(c.source + ": --set " + it->second + ": " + path + ": " + rule);
   }
   throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
 }
 
-[[noreturn]] void fail(const Context& c, const Field& f, const std::string& rule) { fail(c, f.line, f.path, rule); }
-
+[[noreturn]] void fail(const Context& c, const Field& f, const std::string& rule) {
+  fail(c, f.line, f.path, rule);
+}
 
 std::string describe(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Null:
+      return "nothing";
+    case YAML::NodeType::Sequence:
+      return "a list";
+    case YAML::NodeType::Map:
+      return "a mapping";
     case YAML::NodeType::Scalar:
       return (n.Tag() == "!" ? "the string \"" : "'") + n.Scalar() + (n.Tag() == "!" ? "\"" : "'");
-    case YAML::NodeType::Undefined: break;
+    case YAML::NodeType::Undefined:
+      break;
   }
   return "nothing";
 }
@@ -163,8 +182,10 @@ std::string fmt(double v) {
 /// The keys of a mapping, checked against the allowed ones (unknown and duplicate keys fail).
 class MapReader {
  public:
-  MapReader(const Context& c, const Field& f, const std::vector<std::string>& allowed) : c_(c), f_(f) {
-    if (!f.node.IsMap()) fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
+  MapReader(const Context& c, const Field& f, const std::vector<std::string>& allowed)
+      : c_(c), f_(f) {
+    if (!f.node.IsMap())
+      fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
     for (auto it = f.node.begin(); it != f.node.end(); ++it) {
       const int key_line = line_of(it->first, f.line);
       if (!it->first.IsScalar()) fail(c, key_line, f.path, "keys must be plain names");
@@ -175,7 +196,7 @@ class MapReader {
       }
       if (fields_.count(key)) {
         fail(c, key_line, path,
-                     "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
+             "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
       }
       fields_[key] = Field{it->second, path, line_of(it->second, key_line)};
     }
@@ -191,7 +212,7 @@ class MapReader {
     const auto it = fields_.find(key);
     if (it == fields_.end()) {
       fail(c_, f_.line, child_path(f_.path, key),
-                   "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
+           "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
     }
     return it->second;
   }
@@ -212,7 +233,8 @@ class MapReader {
 // ---- scalars ----
 
 double read_number(const Context& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be a number (got " + describe(f.node) + ")");
+  if (!f.node.IsScalar() || f.node.Tag() == "!")
+    fail(c, f, "must be a number (got " + describe(f.node) + ")");
   double v = 0.0;
   try {
     v = f.node.as<double>();
@@ -226,8 +248,10 @@ double read_number(const Context& c, const Field& f) {
 enum class Sign { kAny, kPositive, kNonNegative };
 
 double check_sign(const Context& c, const Field& f, double v, Sign sign) {
-  if (sign == Sign::kPositive && !(v > 0.0)) fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
-  if (sign == Sign::kNonNegative && !(v >= 0.0)) fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
+  if (sign == Sign::kPositive && !(v > 0.0))
+    fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
+  if (sign == Sign::kNonNegative && !(v >= 0.0))
+    fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
   return v;
 }
 
@@ -250,7 +274,8 @@ double read_angle(const Context& c, const Field& f, Sign sign = Sign::kAny) {
 }
 
 bool read_bool(const Context& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!") fail(c, f, "must be true or false (got " + describe(f.node) + ")");
+  if (!f.node.IsScalar() || f.node.Tag() == "!")
+    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
   try {
     return f.node.as<bool>();
   } catch (const YAML::Exception&) {
@@ -288,7 +313,8 @@ std::uint64_t read_seed(const Context& c, const Field& f) {
 
 // ---- lists ----
 
-std::vector<Field> read_list(const Context& c, const Field& f, const std::string& what, size_t exact = 0) {
+std::vector<Field> read_list(const Context& c, const Field& f, const std::string& what,
+                             size_t exact = 0) {
   if (!f.node.IsSequence()) fail(c, f, "must be " + what + " (got " + describe(f.node) + ")");
   if (exact != 0 && f.node.size() != exact) {
     fail(c, f, "must be " + what + " (got " + std::to_string(f.node.size()) + " items)");
@@ -311,14 +337,17 @@ Vec3 read_rpy(const Context& c, const Field& f) {
 }
 
 /// R = Rot(yaw, z) Rot(pitch, y) Rot(roll, x).
-Mat3 rpy_matrix(const Vec3& rpy) { return math::rot_z(rpy[2]) * math::rot_y(rpy[1]) * math::rot_x(rpy[0]); }
+Mat3 rpy_matrix(const Vec3& rpy) {
+  return math::rot_z(rpy[2]) * math::rot_y(rpy[1]) * math::rot_x(rpy[0]);
+}
 
 /// A unit direction (normalised when within kUnitTolerance of unit length).
 Vec3 read_unit_axis(const Context& c, const Field& f) {
   const std::vector<Field> items = read_list(c, f, "a list of 3 numbers [x, y, z]", 3);
   const Vec3 axis(read_number(c, items[0]), read_number(c, items[1]), read_number(c, items[2]));
   const double n = axis.norm();
-  if (!(std::abs(n - 1.0) <= kUnitTolerance)) fail(c, f, "must be a unit vector (got norm " + fmt(n) + ")");
+  if (!(std::abs(n - 1.0) <= kUnitTolerance))
+    fail(c, f, "must be a unit vector (got norm " + fmt(n) + ")");
   return axis / n;
 }
 
@@ -326,20 +355,25 @@ Mat3 read_rotation_matrix(const Context& c, const Field& f) {
   const std::vector<Field> rows = read_list(c, f, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
   Mat3 R;
   for (int i = 0; i < 3; ++i) {
-    const std::vector<Field> row = read_list(c, rows[static_cast<size_t>(i)], "a row of 3 numbers", 3);
+    const std::vector<Field> row =
+        read_list(c, rows[static_cast<size_t>(i)], "a row of 3 numbers", 3);
     for (int j = 0; j < 3; ++j) R(i, j) = read_number(c, row[static_cast<size_t>(j)]);
   }
   const double err = (R.transpose() * R - Mat3::Identity()).norm();
   if (!(err < kRotationTolerance)) {
-    fail(c, f, "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " + fmt(kRotationTolerance) + ")");
+    fail(c, f,
+         "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " +
+             fmt(kRotationTolerance) + ")");
   }
-  if (!(R.determinant() > 0.0)) fail(c, f, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
+  if (!(R.determinant() > 0.0))
+    fail(c, f, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
   return R;
 }
 
 /// A rotation given as [roll, pitch, yaw] (angles) or as a 3 x 3 matrix (3 rows).
 Mat3 read_rotation(const Context& c, const Field& f) {
-  if (f.node.IsSequence() && f.node.size() == 3 && f.node[0].IsSequence()) return read_rotation_matrix(c, f);
+  if (f.node.IsSequence() && f.node.size() == 3 && f.node[0].IsSequence())
+    return read_rotation_matrix(c, f);
   return rpy_matrix(read_rpy(c, f));
 }
 
@@ -353,7 +387,8 @@ bool is_angle_coordinate(const std::string& name) {
   return false;
 }
 
-double read_coordinate(const Context& c, const Field& f, const std::string& name, Sign sign = Sign::kAny) {
+double read_coordinate(const Context& c, const Field& f, const std::string& name,
+                       Sign sign = Sign::kAny) {
   return is_angle_coordinate(name) ? read_angle(c, f, sign) : read_length(c, f, sign);
 }
 
@@ -365,15 +400,19 @@ VecX read_configuration(const Context& c, const Field& f, const model::Robot& ro
   if (f.node.IsMap()) {
     const MapReader m(c, f, names);
     for (size_t i = 0; i < n; ++i) {
-      if (const auto v = m.optional(names[i])) psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, *v, names[i]);
+      if (const auto v = m.optional(names[i]))
+        psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, *v, names[i]);
     }
     return psi;
   }
-  const std::string what = "a list of " + std::to_string(n) + " values, one per coordinate of " + robot.name() +
-                           " [" + join(names) + "], or a mapping {coordinate: value}";
+  const std::string what = "a list of " + std::to_string(n) + " values, one per coordinate of " +
+                           robot.name() + " [" + join(names) +
+                           "], or a mapping {coordinate: value}";
   const std::vector<Field> items = read_list(c, f, what);
-  if (items.size() != n) fail(c, f, "must be " + what + " (got " + std::to_string(items.size()) + " values)");
-  for (size_t i = 0; i < n; ++i) psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, items[i], names[i]);
+  if (items.size() != n)
+    fail(c, f, "must be " + what + " (got " + std::to_string(items.size()) + " values)");
+  for (size_t i = 0; i < n; ++i)
+    psi[static_cast<Eigen::Index>(i)] = read_coordinate(c, items[i], names[i]);
   return psi;
 }
 
@@ -395,7 +434,9 @@ model::Robot read_robot(const Context& c, const Field& f, std::string& robot_out
   const std::string path = resolve_path(c, value);
   std::error_code ec;
   if (value.empty() || !fs::is_regular_file(path, ec)) {
-    fail(c, f, "unknown robot '" + value + "': not a built-in robot (" + join(presets) + ") and no file " + path);
+    fail(c, f,
+         "unknown robot '" + value + "': not a built-in robot (" + join(presets) +
+             ") and no file " + path);
   }
   try {
     model::Robot robot = model::load_robot_file(path);
@@ -429,8 +470,8 @@ void read_rates(const Context& c, const Field& f, Rates& r) {
       const Field where = it != given.end() ? it->second : m.field();
       const std::string path = it != given.end() ? where.path : child_path(f.path, key);
       fail(c, where.line, path,
-                   "must divide the joint rate " + fmt(r.joint) + " Hz (got " + fmt(*out) + " Hz: " + fmt(r.joint) +
-                       " / " + fmt(*out) + " = " + fmt(ratio) + " is not a whole number)");
+           "must divide the joint rate " + fmt(r.joint) + " Hz (got " + fmt(*out) + " Hz: " +
+               fmt(r.joint) + " / " + fmt(*out) + " = " + fmt(ratio) + " is not a whole number)");
     }
   }
 }
@@ -477,8 +518,9 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
     o.bend_radius = read_length(c, m.required("bend_radius"), Sign::kPositive);
     o.bend_angle = read_angle(c, m.required("bend_angle"), Sign::kPositive);
     if (!(o.bend_radius > o.radius)) {
-      fail(c, *m.optional("bend_radius"), "must exceed the tube radius (got " + fmt(o.bend_radius) + " m, radius " +
-                                              fmt(o.radius) + " m)");
+      fail(c, *m.optional("bend_radius"),
+           "must exceed the tube radius (got " + fmt(o.bend_radius) + " m, radius " +
+               fmt(o.radius) + " m)");
     }
     if (const auto x = m.optional("rpy")) o.rpy = read_rpy(c, *x);
   }
@@ -487,7 +529,9 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
   if (const auto x = m.optional("disappear")) {
     o.disappear = read_si(c, *x, Sign::kPositive);
     if (!(o.disappear > o.appear)) {
-      fail(c, *x, "must be after appear (got disappear " + fmt(o.disappear) + " s, appear " + fmt(o.appear) + " s)");
+      fail(c, *x,
+           "must be after appear (got disappear " + fmt(o.disappear) + " s, appear " +
+               fmt(o.appear) + " s)");
     }
   }
   return o;
@@ -504,8 +548,8 @@ void read_environment(const Context& c, const Field& f, std::vector<ObstacleSpec
       const auto [it, fresh] = names.emplace(obstacles.back().name, i);
       if (!fresh) {
         fail(c, line_of(items[i].node["name"], items[i].line), items[i].path + ".name",
-                     "duplicate obstacle name '" + obstacles.back().name + "' (already the name of " +
-                         index_path(x->path, it->second) + ")");
+             "duplicate obstacle name '" + obstacles.back().name + "' (already the name of " +
+                 index_path(x->path, it->second) + ")");
       }
     }
   }
@@ -521,7 +565,8 @@ void read_plant(const Context& c, const Field& f, PlantSpec& p) {
     const MapReader sm(c, *s, allowed_keys("plant.servo"));
     if (const auto x = sm.optional("kp")) p.servo_kp = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = sm.optional("kd")) p.servo_kd = read_si(c, *x, Sign::kNonNegative);
-    if (const auto x = sm.optional("velocity_limit")) p.servo_velocity_limit = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = sm.optional("velocity_limit"))
+      p.servo_velocity_limit = read_length(c, *x, Sign::kNonNegative);
     if (const auto x = sm.optional("acceleration_limit")) {
       p.servo_acceleration_limit = read_length(c, *x, Sign::kNonNegative);
     }
@@ -535,31 +580,37 @@ void read_plant(const Context& c, const Field& f, PlantSpec& p) {
     const MapReader tm(c, *t, allowed_keys("plant.tracker"));
     TrackerSpec& k = p.tracker;
     if (const auto x = tm.optional("enabled")) k.enabled = read_bool(c, *x);
-    if (const auto x = tm.optional("bias_position_rms")) k.bias_position_rms = read_length(c, *x, Sign::kNonNegative);
-    if (const auto x = tm.optional("bias_angle_rms")) k.bias_angle_rms = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("bias_position_rms"))
+      k.bias_position_rms = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("bias_angle_rms"))
+      k.bias_angle_rms = read_angle(c, *x, Sign::kNonNegative);
     if (const auto x = tm.optional("jitter_position_rms")) {
       k.jitter_position_rms = read_length(c, *x, Sign::kNonNegative);
     }
-    if (const auto x = tm.optional("jitter_angle_rms")) k.jitter_angle_rms = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("jitter_angle_rms"))
+      k.jitter_angle_rms = read_angle(c, *x, Sign::kNonNegative);
     if (const auto x = tm.optional("latency")) k.latency = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = tm.optional("dropout_rate")) {
       k.dropout_rate = read_si(c, *x, Sign::kNonNegative);
-      if (!(k.dropout_rate < 1.0)) fail(c, *x, "must be a probability below 1 (got " + x->node.Scalar() + ")");
+      if (!(k.dropout_rate < 1.0))
+        fail(c, *x, "must be a probability below 1 (got " + x->node.Scalar() + ")");
     }
     if (const auto x = tm.optional("five_dof")) k.five_dof = read_bool(c, *x);
   }
   if (const auto x = m.optional("tip_force_sensor")) p.tip_force_sensor = read_bool(c, *x);
   if (const auto w = m.optional("tip_wrench")) {
     const MapReader wm(c, *w, allowed_keys("plant.tip_wrench"));
-    const std::vector<Field> items =
-        read_list(c, wm.required("wrench"), "a list of 6 numbers [fx, fy, fz, mx, my, mz] (N, N m)", 6);
+    const std::vector<Field> items = read_list(
+        c, wm.required("wrench"), "a list of 6 numbers [fx, fy, fz, mx, my, mz] (N, N m)", 6);
     for (int i = 0; i < 6; ++i) p.tip_wrench[i] = read_si(c, items[static_cast<size_t>(i)]);
-    if (const auto x = wm.optional("start")) p.tip_wrench_start = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = wm.optional("start"))
+      p.tip_wrench_start = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = wm.optional("stop")) {
       p.tip_wrench_stop = read_si(c, *x, Sign::kPositive);
       if (!(p.tip_wrench_stop > p.tip_wrench_start)) {
-        fail(c, *x, "must be after start (got stop " + fmt(p.tip_wrench_stop) + " s, start " +
-                        fmt(p.tip_wrench_start) + " s)");
+        fail(c, *x,
+             "must be after start (got stop " + fmt(p.tip_wrench_stop) + " s, start " +
+                 fmt(p.tip_wrench_start) + " s)");
       }
     }
   }
@@ -567,7 +618,8 @@ void read_plant(const Context& c, const Field& f, PlantSpec& p) {
 
 void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
   const MapReader m(c, f, allowed_keys("controller"));
-  if (const auto x = m.optional("type")) k.type = read_choice(c, *x, "controller type", {"joint", "csc", "teleop"});
+  if (const auto x = m.optional("type"))
+    k.type = read_choice(c, *x, "controller type", {"joint", "csc", "teleop"});
   if (const auto s = m.optional("csc")) {
     const MapReader sm(c, *s, allowed_keys("controller.csc"));
     if (const auto x = sm.optional("kp")) k.csc_kp = read_si(c, *x, Sign::kNonNegative);
@@ -581,25 +633,29 @@ void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
     if (const auto x = tm.optional("eps_p")) k.eps_p = read_length(c, *x, Sign::kPositive);
     if (const auto x = tm.optional("lambda_p")) k.lambda_p = read_si(c, *x, Sign::kPositive);
     if (const auto x = tm.optional("omega_max")) k.omega_max = read_angle(c, *x, Sign::kPositive);
-    if (const auto x = tm.optional("omega_min")) k.omega_min = read_angle(c, *x, Sign::kNonNegative);
+    if (const auto x = tm.optional("omega_min"))
+      k.omega_min = read_angle(c, *x, Sign::kNonNegative);
     if (const auto x = tm.optional("eps_o")) k.eps_o = read_angle(c, *x, Sign::kPositive);
     if (const auto x = tm.optional("lambda_o")) k.lambda_o = read_si(c, *x, Sign::kPositive);
-    if (const auto x = tm.optional("task")) k.task = read_choice(c, *x, "task", {"full", "five_dof", "prioritized"});
+    if (const auto x = tm.optional("task"))
+      k.task = read_choice(c, *x, "task", {"full", "five_dof", "prioritized"});
     if (const auto x = tm.optional("joint_limit_weights")) k.joint_limit_weights = read_bool(c, *x);
     if (const auto x = tm.optional("q_dot_max")) k.q_dot_max = read_length(c, *x, Sign::kPositive);
     if (!(k.v_min <= k.v_max)) {
       fail(c, *tm.optional(tm.optional("v_min") ? "v_min" : "v_max"),
-           "v_min must not exceed v_max (got v_min " + fmt(k.v_min) + " m/s, v_max " + fmt(k.v_max) + " m/s)");
+           "v_min must not exceed v_max (got v_min " + fmt(k.v_min) + " m/s, v_max " +
+               fmt(k.v_max) + " m/s)");
     }
     if (!(k.omega_min <= k.omega_max)) {
       fail(c, *tm.optional(tm.optional("omega_min") ? "omega_min" : "omega_max"),
-           "omega_min must not exceed omega_max (got omega_min " + fmt(k.omega_min) + " rad/s, omega_max " +
-               fmt(k.omega_max) + " rad/s)");
+           "omega_min must not exceed omega_max (got omega_min " + fmt(k.omega_min) +
+               " rad/s, omega_max " + fmt(k.omega_max) + " rad/s)");
     }
   }
   if (const auto x = m.optional("fixture")) {
     const MapReader fm(c, *x, allowed_keys("controller.fixture"));
-    if (const auto y = fm.optional("type")) k.fixture = read_choice(c, *y, "fixture type", {"none", "resectoscope"});
+    if (const auto y = fm.optional("type"))
+      k.fixture = read_choice(c, *y, "fixture type", {"none", "resectoscope"});
     if (const auto y = fm.optional("kd")) k.fixture_kd = read_si(c, *y, Sign::kNonNegative);
   }
   if (const auto x = m.optional("reaction")) {
@@ -607,7 +663,8 @@ void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
   }
 }
 
-void read_trajectory(const Context& c, const Field& f, const model::Robot& robot, TrajectorySpec& t) {
+void read_trajectory(const Context& c, const Field& f, const model::Robot& robot,
+                     TrajectorySpec& t) {
   const MapReader m(c, f, allowed_keys("trajectory"));
   if (const auto x = m.optional("type")) {
     t.type = read_choice(c, *x, "trajectory type", {"hold", "quintic", "sinusoid", "waypoints"});
@@ -616,7 +673,8 @@ void read_trajectory(const Context& c, const Field& f, const model::Robot& robot
   if (t.type != "quintic") m.forbid("to", why + " (only quintic has a goal)");
   if (t.type != "waypoints") m.forbid("waypoints", why);
   if (t.type != "sinusoid") {
-    for (const char* key : {"coordinate", "amplitude", "frequency"}) m.forbid(key, why + " (only sinusoid)");
+    for (const char* key : {"coordinate", "amplitude", "frequency"})
+      m.forbid(key, why + " (only sinusoid)");
   }
   if (t.type == "hold") m.forbid("duration", why + " (it lasts the whole run)");
 
@@ -641,7 +699,9 @@ void read_trajectory(const Context& c, const Field& f, const model::Robot& robot
     t.coordinate = read_string(c, cf);
     const std::vector<std::string>& names = robot.psi_names();
     if (std::find(names.begin(), names.end(), t.coordinate) == names.end()) {
-      fail(c, cf, "unknown coordinate '" + t.coordinate + "' of " + robot.name() + " (known: " + join(names) + ")");
+      fail(c, cf,
+           "unknown coordinate '" + t.coordinate + "' of " + robot.name() +
+               " (known: " + join(names) + ")");
     }
     t.amplitude = read_coordinate(c, m.required("amplitude"), t.coordinate, Sign::kNonNegative);
     t.frequency = read_si(c, m.required("frequency"), Sign::kPositive);
@@ -662,7 +722,8 @@ Pose read_target(const Context& c, const Field& f) {
 
 void read_master(const Context& c, const Field& f, MasterSpec& ms) {
   const MapReader m(c, f, allowed_keys("master"));
-  if (const auto x = m.optional("type")) ms.type = read_choice(c, *x, "master type", {"none", "csv", "targets"});
+  if (const auto x = m.optional("type"))
+    ms.type = read_choice(c, *x, "master type", {"none", "csv", "targets"});
   const std::string why = "does not apply to master type " + ms.type;
   if (ms.type != "csv") m.forbid("file", why);
   if (ms.type != "targets") {
@@ -674,13 +735,12 @@ void read_master(const Context& c, const Field& f, MasterSpec& ms) {
     const std::string value = read_string(c, ff);
     ms.file = resolve_path(c, value);
     std::error_code ec;
-    if (!fs::is_regular_file(ms.file, ec)) fail(c, ff, "the master CSV file " + ms.file + " does not exist");
+    if (!fs::is_regular_file(ms.file, ec))
+      fail(c, ff, "the master CSV file " + ms.file + " does not exist");
     try {
       const std::vector<MasterSample> samples = load_master_csv(ms.file);
       if (samples.empty()) fail(c, ff, "the master CSV file " + ms.file + " has no samples");
-    } catch (const InputError& e) {
-      fail(c, ff, "malformed master CSV: " + std::string(e.what()));
-    }
+    } catch (const InputError& e) { fail(c, ff, "malformed master CSV: " + std::string(e.what())); }
   }
   if (ms.type == "targets") {
     const Field tf = m.required("targets", "a list of {position, rpy} tip poses");
@@ -705,7 +765,8 @@ void read_checks(const Context& c, const Field& f, std::vector<CheckSpec>& check
     CheckSpec k;
     k.metric = read_string(c, m.required("metric", "the name of a metric, e.g. tip.rms_error"));
     if (k.metric.empty()) fail(c, *m.optional("metric"), "must not be empty");
-    if (const auto x = m.optional("op")) k.op = read_choice(c, *x, "comparison", {"<=", ">=", "<", ">", "=="});
+    if (const auto x = m.optional("op"))
+      k.op = read_choice(c, *x, "comparison", {"<=", ">=", "<", ">", "=="});
     const Field lf = m.required("limit");
     k.limit = read_si(c, lf);
     k.name = k.metric + " " + k.op + " " + lf.node.Scalar();
@@ -717,7 +778,7 @@ void read_checks(const Context& c, const Field& f, std::vector<CheckSpec>& check
 // ---- overrides ----
 
 struct PathStep {
-  std::string key;      // empty for an index step
+  std::string key;  // empty for an index step
   size_t index = 0;
 };
 
@@ -731,7 +792,8 @@ std::vector<PathStep> split_path(const std::string& path, const std::string& whe
       const size_t close = path.find(']', i);
       if (close == std::string::npos || close == i + 1) bad("'" + path + "' has a malformed index");
       const std::string digits = path.substr(i + 1, close - i - 1);
-      if (!std::all_of(digits.begin(), digits.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) {
+      if (!std::all_of(digits.begin(), digits.end(),
+                       [](char ch) { return ch >= '0' && ch <= '9'; })) {
         bad("'" + path + "': an index must be a whole number (got '" + digits + "')");
       }
       steps.push_back(PathStep{"", static_cast<size_t>(std::stoul(digits))});
@@ -767,12 +829,13 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
   try {
     value = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw InputError(where + ": " + path + ": the value is not a YAML scalar or flow list (" + e.msg + ")");
+    throw InputError(where + ": " + path + ": the value is not a YAML scalar or flow list (" +
+                     e.msg + ")");
   }
 
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  std::string schema;   // schema path of the current node
-  std::string dotted;   // user path of the current node
+  std::string schema;  // schema path of the current node
+  std::string dotted;  // user path of the current node
   YAML::Node cur = root;
   for (size_t s = 0; s < steps.size(); ++s) {
     const PathStep& st = steps[s];
@@ -780,22 +843,26 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
     if (!st.key.empty()) {
       const auto mit = schema_maps().find(schema);
       if (mit == schema_maps().end()) {
-        throw InputError(where + ": " + child_path(dotted, st.key) + ": '" + (dotted.empty() ? "(top)" : dotted) +
-                         "' is " + (schema_lists().count(schema) ? "a list (give an index, e.g. " + dotted + "[0])"
-                                                                  : "a value, not a group of fields"));
+        throw InputError(where + ": " + child_path(dotted, st.key) + ": '" +
+                         (dotted.empty() ? "(top)" : dotted) + "' is " +
+                         (schema_lists().count(schema)
+                              ? "a list (give an index, e.g. " + dotted + "[0])"
+                              : "a value, not a group of fields"));
       }
       const std::vector<std::string>& keys = mit->second;
       const std::string next_dotted = child_path(dotted, st.key);
       if (std::find(keys.begin(), keys.end(), st.key) == keys.end()) {
-        throw InputError(where + ": " + next_dotted + ": not a field of the scenario (allowed here: " +
-                         join(sorted(keys)) + ")");
+        throw InputError(where + ": " + next_dotted +
+                         ": not a field of the scenario (allowed here: " + join(sorted(keys)) +
+                         ")");
       }
       if (!cur.IsMap()) {
         if (cur.IsNull()) {
           cur = YAML::Node(YAML::NodeType::Map);
         } else {
-          throw InputError(where + ": " + (dotted.empty() ? "(top)" : dotted) + ": must be a mapping to set " +
-                           st.key + " in it (got " + describe(cur) + ")");
+          throw InputError(where + ": " + (dotted.empty() ? "(top)" : dotted) +
+                           ": must be a mapping to set " + st.key + " in it (got " + describe(cur) +
+                           ")");
         }
       }
       schema = child_path(schema, st.key);
@@ -811,7 +878,8 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
       }
       YAML::Node next = cur[st.key];
       if (!next.IsDefined() || next.IsNull()) {
-        cur[st.key] = YAML::Node(schema_lists().count(schema) ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+        cur[st.key] = YAML::Node(schema_lists().count(schema) ? YAML::NodeType::Sequence
+                                                              : YAML::NodeType::Map);
         next.reset(cur[st.key]);
       }
       cur.reset(next);
@@ -821,8 +889,9 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
                          " is not a list");
       }
       if (!cur.IsSequence() || st.index >= cur.size()) {
-        throw InputError(where + ": " + dotted + "[" + std::to_string(st.index) + "]: no such item (" + dotted +
-                         " has " + std::to_string(cur.IsSequence() ? cur.size() : 0) + " items)");
+        throw InputError(where + ": " + dotted + "[" + std::to_string(st.index) +
+                         "]: no such item (" + dotted + " has " +
+                         std::to_string(cur.IsSequence() ? cur.size() : 0) + " items)");
       }
       schema += "[]";
       dotted = index_path(dotted, st.index);
@@ -843,7 +912,8 @@ std::string apply_override(YAML::Node& root, const std::string& arg, const std::
 std::string num(double v) {
   char buf[40];
   if (v == std::floor(v) && std::abs(v) < 1e15) {
-    std::snprintf(buf, sizeof buf, "%.0f", v);  // whole numbers without an exponent: 1000, not 1e+03
+    std::snprintf(buf, sizeof buf, "%.0f",
+                  v);  // whole numbers without an exponent: 1000, not 1e+03
     return buf;
   }
   for (int precision = 1; precision <= 17; ++precision) {
@@ -897,10 +967,10 @@ std::vector<std::string> builtin_names() {
 
 }  // namespace
 
-
 std::vector<MasterSample> load_master_csv(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the master CSV file (" + std::strerror(errno) + ")");
+  if (!in)
+    throw InputError(path + ": cannot read the master CSV file (" + std::strerror(errno) + ")");
   static const char* const kColumns[] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw", "clutch"};
   std::vector<MasterSample> samples;
   std::string line;
@@ -927,10 +997,12 @@ std::vector<MasterSample> load_master_csv(const std::string& path) {
     if (first_content) {
       first_content = false;
       const std::string head = trimmed(cells.empty() ? "" : cells[0]);
-      if (!head.empty() && (std::isalpha(static_cast<unsigned char>(head[0])) != 0)) continue;  // header line
+      if (!head.empty() && (std::isalpha(static_cast<unsigned char>(head[0])) != 0))
+        continue;  // header line
     }
     if (cells.size() != 8 && cells.size() != 9) {
-      throw InputError(where(std::min<size_t>(cells.size(), 8)) + "expected 8 or 9 columns t,x,y,z,qx,qy,qz,qw[,clutch] (got " +
+      throw InputError(where(std::min<size_t>(cells.size(), 8)) +
+                       "expected 8 or 9 columns t,x,y,z,qx,qy,qz,qw[,clutch] (got " +
                        std::to_string(cells.size()) + ")");
     }
     double v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -952,11 +1024,13 @@ std::vector<MasterSample> load_master_csv(const std::string& path) {
     m.X.p = Vec3(v[1], v[2], v[3]);
     const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
     if (!(std::abs(q.norm() - 1.0) <= kQuaternionTolerance)) {
-      throw InputError(where(4) + "qx..qw: the quaternion must have unit norm (got " + fmt(q.norm()) + ")");
+      throw InputError(where(4) + "qx..qw: the quaternion must have unit norm (got " +
+                       fmt(q.norm()) + ")");
     }
     m.X.R = q.normalized().toRotationMatrix();
     if (cells.size() == 9) {
-      if (v[8] != 0.0 && v[8] != 1.0) throw InputError(where(8) + "clutch: must be 0 or 1 (got " + fmt(v[8]) + ")");
+      if (v[8] != 0.0 && v[8] != 1.0)
+        throw InputError(where(8) + "clutch: must be 0 or 1 (got " + fmt(v[8]) + ")");
       m.clutch = v[8] == 1.0;
     }
     samples.push_back(m);
@@ -964,7 +1038,8 @@ std::vector<MasterSample> load_master_csv(const std::string& path) {
   return samples;
 }
 
-Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source,
+                            const std::string& base_dir,
                             const std::vector<std::string>& overrides) {
   Context c;
   c.source = source;
@@ -973,18 +1048,22 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(source + ": YAML error: " + std::string(e.what()));
   }
   if ((!root.IsDefined() || root.IsNull()) && overrides.empty()) {
-    throw InputError(source + ":1: empty scenario (expected a mapping of scenario fields, see docs/scenarios.md)");
+    throw InputError(
+        source +
+        ":1: empty scenario (expected a mapping of scenario fields, see docs/scenarios.md)");
   }
   if (root.IsDefined() && !root.IsNull() && !root.IsMap()) {
     throw InputError(source + ":" + std::to_string(line_of(root, 1)) +
                      ": a scenario must be a mapping of fields (got " + describe(root) + ")");
   }
-  for (const std::string& o : overrides) c.overrides.emplace_back(apply_override(root, o, source), o);
+  for (const std::string& o : overrides)
+    c.overrides.emplace_back(apply_override(root, o, source), o);
 
   const MapReader top(c, Field{root, "", line_of(root, 1)}, allowed_keys(""));
   if (const auto u = top.optional("units")) {
@@ -1039,7 +1118,8 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read the scenario file (" + std::strerror(errno) + ")");
+  if (!in)
+    throw InputError(path + ": cannot read the scenario file (" + std::strerror(errno) + ")");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw InputError(path + ": cannot read the scenario file (read error)");
@@ -1064,14 +1144,16 @@ std::vector<std::pair<std::string, std::string>> builtin_scenarios() {
   return out;
 }
 
-Scenario resolve_scenario(const std::string& name_or_path, const std::vector<std::string>& overrides) {
+Scenario resolve_scenario(const std::string& name_or_path,
+                          const std::vector<std::string>& overrides) {
   const auto& table = builtin_table();
   const auto it = table.find(name_or_path);
-  if (it != table.end()) return load_scenario_yaml(it->second, "builtin:" + name_or_path, "", overrides);
+  if (it != table.end())
+    return load_scenario_yaml(it->second, "builtin:" + name_or_path, "", overrides);
   std::error_code ec;
   if (!fs::is_regular_file(name_or_path, ec)) {
-    throw InputError("scenario '" + name_or_path + "' is neither a built-in scenario (" + join(builtin_names()) +
-                     ") nor a file");
+    throw InputError("scenario '" + name_or_path + "' is neither a built-in scenario (" +
+                     join(builtin_names()) + ") nor a file");
   }
   return load_scenario_file(name_or_path, overrides);
 }
@@ -1099,7 +1181,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "replay", s.rates.replay);
   e << YAML::EndMap;
 
-  e << YAML::Key << "environment" << YAML::Value << YAML::BeginMap << YAML::Key << "obstacles" << YAML::Value;
+  e << YAML::Key << "environment" << YAML::Value << YAML::BeginMap << YAML::Key << "obstacles"
+    << YAML::Value;
   e << YAML::BeginSeq;
   for (const ObstacleSpec& o : s.obstacles) {
     e << YAML::BeginMap;
@@ -1155,7 +1238,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   kv(e, "five_dof", p.tracker.five_dof);
   e << YAML::EndMap;
   kv(e, "tip_force_sensor", p.tip_force_sensor);
-  e << YAML::Key << "tip_wrench" << YAML::Value << YAML::BeginMap << YAML::Key << "wrench" << YAML::Value;
+  e << YAML::Key << "tip_wrench" << YAML::Value << YAML::BeginMap << YAML::Key << "wrench"
+    << YAML::Value;
   emit_vector(e, p.tip_wrench.data(), 6);
   kn(e, "start", p.tip_wrench_start);
   kn(e, "stop", p.tip_wrench_stop);

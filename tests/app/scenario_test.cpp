@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 #include <string>
@@ -33,9 +33,7 @@ constexpr double kPi = 3.14159265358979323846;
 std::string error_of(const std::function<void()>& f) {
   try {
     f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
+  } catch (const InputError& e) { return e.what(); }
   return "(no error)";
 }
 
@@ -62,7 +60,8 @@ TEST(BuiltinScenarios, ListsTheFourRequiredOnesSortedWithDescriptions) {
     EXPECT_FALSE(description.empty()) << name << " has no description";
   }
   EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
-  for (const char* required : {"default", "csc-quintic", "csc-phase-lag-seg1-theta", "free-motion"}) {
+  for (const char* required :
+       {"default", "csc-quintic", "csc-phase-lag-seg1-theta", "free-motion"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), required), names.end()) << required;
   }
   EXPECT_STREQ(default_scenario_name(), "default");
@@ -100,13 +99,15 @@ TEST(BuiltinScenarios, DefaultIsTheChapterFourTrajectoryUnderJointControl) {
 
 /// Gap [m] between the sphere and the body cross-section of a segment at arc length sigma, the
 /// body radius being the plant's default (pitch radius + secondary o.d.).
-double body_gap(const model::Robot& robot, kinematics::Workspace& ws, const VecX& psi, int segment, double sigma,
-                const ObstacleSpec& sphere) {
+double body_gap(const model::Robot& robot, kinematics::Workspace& ws, const VecX& psi, int segment,
+                double sigma, const ObstacleSpec& sphere) {
   const int stage = robot.segment_stages()[static_cast<size_t>(segment)];
   kinematics::forward_kinematics(robot, ws, psi);
   const model::Stage& st = robot.stage(stage);
-  const Pose X_BS = kinematics::segment_frame_at(st.segment.length, psi[st.psi_offset], psi[st.psi_offset + 1], sigma);
-  const Vec3 p_W = robot.X_WB().transform((kinematics::stage_base_frame(robot, ws, stage) * X_BS).p);
+  const Pose X_BS = kinematics::segment_frame_at(st.segment.length, psi[st.psi_offset],
+                                                 psi[st.psi_offset + 1], sigma);
+  const Vec3 p_W =
+      robot.X_WB().transform((kinematics::stage_base_frame(robot, ws, stage) * X_BS).p);
   const double body_radius = st.segment.pitch_radius + st.segment.secondary.od;
   return (p_W - sphere.center).norm() - sphere.radius - body_radius;
 }
@@ -126,7 +127,8 @@ TEST(BuiltinScenarios, DefaultSphereMeetsSegmentTwoMiddleDiskAtHalfTimeAndClears
 
   // The desired motion brings disk d4 of segment 2 onto the sphere surface at t = 2.5 s +- 0.05 s:
   // at 2.45 s it is still clear, at 2.55 s it would be inside.
-  EXPECT_NEAR(body_gap(robot, ws, desired_psi(s.trajectory, 2.5), 1, sigma_d4, sphere), 0.0, 0.3e-3);
+  EXPECT_NEAR(body_gap(robot, ws, desired_psi(s.trajectory, 2.5), 1, sigma_d4, sphere), 0.0,
+              0.3e-3);
   EXPECT_GT(body_gap(robot, ws, desired_psi(s.trajectory, 2.45), 1, sigma_d4, sphere), 0.0);
   EXPECT_LT(body_gap(robot, ws, desired_psi(s.trajectory, 2.55), 1, sigma_d4, sphere), 0.0);
 
@@ -138,9 +140,7 @@ TEST(BuiltinScenarios, DefaultSphereMeetsSegmentTwoMiddleDiskAtHalfTimeAndClears
       const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
       for (int i = 0; i <= 49; ++i) {
         const double g = body_gap(robot, ws, desired_psi(s.trajectory, t), k, L * i / 49.0, sphere);
-        if (t < 2.4) {
-          EXPECT_GT(g, 0.0) << "t = " << t << ", segment " << k + 1;
-        }
+        if (t < 2.4) { EXPECT_GT(g, 0.0) << "t = " << t << ", segment " << k + 1; }
         min_gap[k] = min_gap.count(k) ? std::min(min_gap[k], g) : g;
       }
     }
@@ -190,7 +190,9 @@ TEST(BuiltinScenarios, ChapterThreeScenariosUseTheConfigurationSpaceController) 
 
 TEST(ResolveScenario, UnknownNameListsTheBuiltInOnes) {
   const std::string msg = error_of([] { resolve_scenario("no-such-scenario"); });
-  EXPECT_NE(msg.find("scenario 'no-such-scenario' is neither a built-in scenario ("), std::string::npos) << msg;
+  EXPECT_NE(msg.find("scenario 'no-such-scenario' is neither a built-in scenario ("),
+            std::string::npos)
+      << msg;
   EXPECT_NE(msg.find("default"), std::string::npos) << msg;
 }
 
@@ -198,14 +200,15 @@ TEST(ResolveScenario, UnknownNameListsTheBuiltInOnes) {
 
 TEST(Overrides, SetTopLevelNestedAndVectorFields) {
   const Scenario s = resolve_scenario(
-      "default", {"duration=2", "seed=7", "controller.type=csc", "controller.csc.kp=8", "plant.servo.kp=150",
-                  "plant.tracker.latency=0.004", "rates.force=250", "trajectory.to=[1.0, 0.5, 1.0, -0.5, 1.0, 0.5]",
-                  "environment.obstacles[0].radius=5"});
+      "default",
+      {"duration=2", "seed=7", "controller.type=csc", "controller.csc.kp=8", "plant.servo.kp=150",
+       "plant.tracker.latency=0.004", "rates.force=250",
+       "trajectory.to=[1.0, 0.5, 1.0, -0.5, 1.0, 0.5]", "environment.obstacles[0].radius=5"});
   EXPECT_EQ(s.duration, 2.0);
   EXPECT_EQ(s.seed, 7u);
   EXPECT_EQ(s.controller.type, "csc");
   EXPECT_EQ(s.controller.csc_kp, 8.0);
-  EXPECT_EQ(s.plant.servo_kp, 150.0);          // plant and plant.servo did not exist: created
+  EXPECT_EQ(s.plant.servo_kp, 150.0);  // plant and plant.servo did not exist: created
   EXPECT_EQ(s.plant.tracker.latency, 0.004);
   EXPECT_EQ(s.rates.force, 250.0);
   // The default scenario is in deg and mm: overridden values are in the file's units too.
@@ -226,9 +229,10 @@ TEST(Overrides, LaterOverrideWins) {
 }
 
 TEST(Overrides, ChangingTheTrajectoryTypeRevalidatesIt) {
-  const Scenario s = resolve_scenario(
-      "free-motion", {"trajectory.type=sinusoid", "trajectory.to=", "trajectory.coordinate=seg2.delta",
-                      "trajectory.amplitude=20", "trajectory.frequency=0.25"});
+  const Scenario s =
+      resolve_scenario("free-motion", {"trajectory.type=sinusoid",
+                                       "trajectory.to=", "trajectory.coordinate=seg2.delta",
+                                       "trajectory.amplitude=20", "trajectory.frequency=0.25"});
   EXPECT_EQ(s.trajectory.type, "sinusoid");
   EXPECT_EQ(s.trajectory.coordinate, "seg2.delta");
   EXPECT_EQ(s.trajectory.amplitude, 20.0 / 180.0 * kPi);
@@ -236,16 +240,21 @@ TEST(Overrides, ChangingTheTrajectoryTypeRevalidatesIt) {
 
 TEST(Overrides, PathOutsideTheSchemaIsAnErrorNamingIt) {
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"controller.gain=3"}); }),
-            "builtin:default: --set controller.gain=3: controller.gain: not a field of the scenario (allowed here: "
+            "builtin:default: --set controller.gain=3: controller.gain: not a field of the "
+            "scenario (allowed here: "
             "compensation, csc, fixture, reaction, teleop, type)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"durations=3"}); }),
-            "builtin:default: --set durations=3: durations: not a field of the scenario (allowed here: angles, "
-            "checks, controller, description, duration, environment, master, metrics, name, plant, rates, robot, "
+            "builtin:default: --set durations=3: durations: not a field of the scenario (allowed "
+            "here: angles, "
+            "checks, controller, description, duration, environment, master, metrics, name, plant, "
+            "rates, robot, "
             "seed, trajectory, units)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"duration.value=3"}); }),
-            "builtin:default: --set duration.value=3: duration.value: 'duration' is a value, not a group of fields");
+            "builtin:default: --set duration.value=3: duration.value: 'duration' is a value, not a "
+            "group of fields");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"environment.obstacles[3].radius=3"}); }),
-            "builtin:default: --set environment.obstacles[3].radius=3: environment.obstacles[3]: no such item "
+            "builtin:default: --set environment.obstacles[3].radius=3: environment.obstacles[3]: "
+            "no such item "
             "(environment.obstacles has 1 items)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"duration"}); }),
             "builtin:default: --set duration: expected key.path=value");
@@ -255,11 +264,14 @@ TEST(Overrides, InvalidValueIsReportedAtTheOverride) {
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"duration=-2"}); }),
             "builtin:default: --set duration=-2: duration: must be positive (got -2)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"rates.master=300"}); }),
-            "builtin:default: --set rates.master=300: rates.master: must divide the joint rate 1000 Hz (got 300 Hz: "
+            "builtin:default: --set rates.master=300: rates.master: must divide the joint rate "
+            "1000 Hz (got 300 Hz: "
             "1000 / 300 = 3.33333 is not a whole number)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"trajectory.from=[1,2]"}); }),
-            "builtin:default: --set trajectory.from=[1,2]: trajectory.from: must be a list of 6 values, one per "
-            "coordinate of bajo3seg [seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta], or a "
+            "builtin:default: --set trajectory.from=[1,2]: trajectory.from: must be a list of 6 "
+            "values, one per "
+            "coordinate of bajo3seg [seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, "
+            "seg3.delta], or a "
             "mapping {coordinate: value} (got 2 values)");
 }
 
@@ -308,28 +320,32 @@ trajectory:
 }
 
 TEST(Units, LengthCoordinatesOfPsiUseTheLengthUnit) {
-  // irep: Psi = [parallel.x, parallel.z, seg1.theta, seg1.delta, seg2.theta, seg2.delta, wrist.gamma];
-  // every name not ending in .theta, .delta or .gamma is a length.
+  // irep: Psi = [parallel.x, parallel.z, seg1.theta, seg1.delta, seg2.theta, seg2.delta,
+  // wrist.gamma]; every name not ending in .theta, .delta or .gamma is a length.
   const model::Robot robot = model::builtin_robot("irep");
   std::string list;
   std::vector<bool> angle;
   for (const std::string& n : robot.psi_names()) {
-    const bool is_angle = n.size() > 6 && (n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma"));
+    const bool is_angle =
+        n.size() > 6 && (n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma"));
     angle.push_back(is_angle);
     list += (list.empty() ? "" : ", ") + std::string(is_angle ? "90" : "2");
   }
-  ASSERT_NE(std::find(angle.begin(), angle.end(), false), angle.end()) << "irep has no length coordinate";
-  const Scenario s =
-      load_scenario_yaml("robot: irep\nunits: mm\nangles: deg\ntrajectory: {type: hold, from: [" + list + "]}\n",
-                         "irep.yaml", ".");
+  ASSERT_NE(std::find(angle.begin(), angle.end(), false), angle.end())
+      << "irep has no length coordinate";
+  const Scenario s = load_scenario_yaml(
+      "robot: irep\nunits: mm\nangles: deg\ntrajectory: {type: hold, from: [" + list + "]}\n",
+      "irep.yaml", ".");
   for (size_t i = 0; i < angle.size(); ++i) {
-    EXPECT_EQ(s.trajectory.from[static_cast<Eigen::Index>(i)], angle[i] ? kPi / 2 : 0.002) << robot.psi_names()[i];
+    EXPECT_EQ(s.trajectory.from[static_cast<Eigen::Index>(i)], angle[i] ? kPi / 2 : 0.002)
+        << robot.psi_names()[i];
   }
 }
 
 TEST(Units, ConfigurationAsAMappingKeepsHomeForTheOthers) {
   const Scenario s = load_scenario_yaml(
-      "angles: deg\ntrajectory: {type: hold, from: {seg2.delta: 45, seg1.theta: 60}}\n", "map.yaml", ".");
+      "angles: deg\ntrajectory: {type: hold, from: {seg2.delta: 45, seg1.theta: 60}}\n", "map.yaml",
+      ".");
   const model::Robot robot = model::builtin_robot("bajo3seg");
   VecX expected = robot.psi_home();
   expected[robot.psi_index("seg1.theta")] = 60.0 / 180.0 * kPi;
@@ -345,10 +361,14 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.robot, b.robot);
   EXPECT_EQ(a.duration, b.duration);
   EXPECT_EQ(a.seed, b.seed);
-  for (const auto& [x, y] : std::vector<std::pair<double, double>>{
-           {a.rates.joint, b.rates.joint}, {a.rates.config, b.rates.config}, {a.rates.tracker, b.rates.tracker},
-           {a.rates.force, b.rates.force}, {a.rates.master, b.rates.master}, {a.rates.record, b.rates.record},
-           {a.rates.replay, b.rates.replay}}) {
+  for (const auto& [x, y] :
+       std::vector<std::pair<double, double>>{{a.rates.joint, b.rates.joint},
+                                              {a.rates.config, b.rates.config},
+                                              {a.rates.tracker, b.rates.tracker},
+                                              {a.rates.force, b.rates.force},
+                                              {a.rates.master, b.rates.master},
+                                              {a.rates.record, b.rates.record},
+                                              {a.rates.replay, b.rates.replay}}) {
     EXPECT_EQ(x, y);
   }
   ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
@@ -538,8 +558,9 @@ TEST(ResolvedText, RelativePathsBecomeAbsoluteSoTheRunFolderCopyStillFindsThem) 
              "t,x,y,z,qx,qy,qz,qw,clutch\n0,0,0,0.1,0,0,0,1,0\n0.008,0.001,0,0.1,0,0,0,1,0\n"
              "0.016,0.002,0,0.1,0,0,0.0087265,0.9999619,1\n");
   write_file(dir / "my_robot.yaml", model::builtin_robot_yaml("probe1seg"));
-  write_file(dir / "s.yaml",
-             "robot: my_robot.yaml\ncontroller: {type: teleop}\nmaster: {type: csv, file: master.csv}\n");
+  write_file(
+      dir / "s.yaml",
+      "robot: my_robot.yaml\ncontroller: {type: teleop}\nmaster: {type: csv, file: master.csv}\n");
   const Scenario s = load_scenario_file((dir / "s.yaml").string());
   EXPECT_EQ(fs::path(s.robot), fs::absolute(dir / "my_robot.yaml").lexically_normal());
   EXPECT_EQ(fs::path(s.master.file), fs::absolute(dir / "master.csv").lexically_normal());
@@ -574,12 +595,14 @@ TEST(MasterCsv, MalformedLinesNameLineAndColumn) {
   EXPECT_EQ(error_of([&] { load_master_csv(p); }),
             p + ":2:8: expected 8 or 9 columns t,x,y,z,qx,qy,qz,qw[,clutch] (got 7)");
   write_file(p, "0,0,0,0.1,0,0,0,1\n0,0,0,0.1,0,0,0,1\n");
-  EXPECT_EQ(error_of([&] { load_master_csv(p); }), p + ":2:1: t: times must increase strictly (got 0 after 0)");
+  EXPECT_EQ(error_of([&] { load_master_csv(p); }),
+            p + ":2:1: t: times must increase strictly (got 0 after 0)");
   write_file(p, "0,0,0,0.1,0,0,0,2\n");
   EXPECT_EQ(error_of([&] { load_master_csv(p); }),
             p + ":1:5: qx..qw: the quaternion must have unit norm (got 2)");
   write_file(p, "0,0,0,nan,0,0,0,1\n");
-  EXPECT_EQ(error_of([&] { load_master_csv(p); }), p + ":1:4: z: must be a finite number (got 'nan')");
+  EXPECT_EQ(error_of([&] { load_master_csv(p); }),
+            p + ":1:4: z: must be a finite number (got 'nan')");
   write_file(p, "0,0,0,0.1,0,0,0,1,2\n");
   EXPECT_EQ(error_of([&] { load_master_csv(p); }), p + ":1:9: clutch: must be 0 or 1 (got 2)");
 }
@@ -590,92 +613,124 @@ TEST(MasterCsv, MalformedLinesNameLineAndColumn) {
 const std::map<std::string, std::string>& bad_cases() {
   static const std::map<std::string, std::string> cases = {
       {"unknown_top_key.yaml",
-       "unknown_top_key.yaml:3: colour: unknown key (allowed here: angles, checks, controller, description, "
-       "duration, environment, master, metrics, name, plant, rates, robot, seed, trajectory, units)"},
+       "unknown_top_key.yaml:3: colour: unknown key (allowed here: angles, checks, controller, "
+       "description, "
+       "duration, environment, master, metrics, name, plant, rates, robot, seed, trajectory, "
+       "units)"},
       {"unknown_nested_key.yaml",
-       "unknown_nested_key.yaml:5: plant.servo.kq: unknown key (allowed here: acceleration_limit, kd, kp, "
+       "unknown_nested_key.yaml:5: plant.servo.kq: unknown key (allowed here: acceleration_limit, "
+       "kd, kp, "
        "velocity_limit)"},
-      {"duration_not_number.yaml", "duration_not_number.yaml:2: duration: must be a number (got 'fast')"},
+      {"duration_not_number.yaml",
+       "duration_not_number.yaml:2: duration: must be a number (got 'fast')"},
       {"duration_quoted_number.yaml",
        "duration_quoted_number.yaml:2: duration: must be a number (got the string \"5\")"},
       {"unknown_robot.yaml",
-       "unknown_robot.yaml:2: robot: unknown robot 'bajo4seg': not a built-in robot (bajo3seg, irep, probe1seg, "
+       "unknown_robot.yaml:2: robot: unknown robot 'bajo4seg': not a built-in robot (bajo3seg, "
+       "irep, probe1seg, "
        "transnasal, turbt) and no file {dir}/bajo4seg"},
       {"negative_duration.yaml", "negative_duration.yaml:2: duration: must be positive (got -1)"},
       {"zero_trajectory_duration.yaml",
        "zero_trajectory_duration.yaml:7: trajectory.duration: must be positive (got 0)"},
       {"rate_not_dividing.yaml",
-       "rate_not_dividing.yaml:4: rates.force: must divide the joint rate 1000 Hz (got 300 Hz: 1000 / 300 = "
+       "rate_not_dividing.yaml:4: rates.force: must divide the joint rate 1000 Hz (got 300 Hz: "
+       "1000 / 300 = "
        "3.33333 is not a whole number)"},
       {"rate_above_joint.yaml",
-       "rate_above_joint.yaml:5: rates.record: must divide the joint rate 500 Hz (got 1000 Hz: 500 / 1000 = 0.5 "
+       "rate_above_joint.yaml:5: rates.record: must divide the joint rate 500 Hz (got 1000 Hz: 500 "
+       "/ 1000 = 0.5 "
        "is not a whole number)"},
       {"rate_zero.yaml", "rate_zero.yaml:3: rates.config: must be positive (got 0)"},
       {"rates_not_mapping.yaml",
        "rates_not_mapping.yaml:2: rates: must be a mapping of keys to values (got a list)"},
       {"vector_length.yaml",
-       "vector_length.yaml:5: trajectory.from: must be a list of 6 values, one per coordinate of bajo3seg "
-       "[seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta], or a mapping {coordinate: "
+       "vector_length.yaml:5: trajectory.from: must be a list of 6 values, one per coordinate of "
+       "bajo3seg "
+       "[seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta], or a mapping "
+       "{coordinate: "
        "value} (got 5 values)"},
       {"unknown_coordinate.yaml",
-       "unknown_coordinate.yaml:5: trajectory.coordinate: unknown coordinate 'seg4.theta' of bajo3seg (known: "
+       "unknown_coordinate.yaml:5: trajectory.coordinate: unknown coordinate 'seg4.theta' of "
+       "bajo3seg (known: "
        "seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta)"},
       {"unknown_coordinate_in_map.yaml",
-       "unknown_coordinate_in_map.yaml:5: trajectory.from.seg1.gamma: unknown key (allowed here: seg1.delta, "
+       "unknown_coordinate_in_map.yaml:5: trajectory.from.seg1.gamma: unknown key (allowed here: "
+       "seg1.delta, "
        "seg1.theta, seg2.delta, seg2.theta, seg3.delta, seg3.theta)"},
       {"unknown_controller.yaml",
-       "unknown_controller.yaml:3: controller.type: unknown controller type 'pid' (allowed: joint, csc, teleop)"},
+       "unknown_controller.yaml:3: controller.type: unknown controller type 'pid' (allowed: joint, "
+       "csc, teleop)"},
       {"unknown_trajectory.yaml",
-       "unknown_trajectory.yaml:3: trajectory.type: unknown trajectory type 'spline' (allowed: hold, quintic, "
+       "unknown_trajectory.yaml:3: trajectory.type: unknown trajectory type 'spline' (allowed: "
+       "hold, quintic, "
        "sinusoid, waypoints)"},
       {"unknown_master.yaml",
-       "unknown_master.yaml:3: master.type: unknown master type 'joystick' (allowed: none, csv, targets)"},
+       "unknown_master.yaml:3: master.type: unknown master type 'joystick' (allowed: none, csv, "
+       "targets)"},
       {"unknown_obstacle.yaml",
-       "unknown_obstacle.yaml:4: environment.obstacles[0].type: unknown obstacle type 'cube' (allowed: sphere, "
+       "unknown_obstacle.yaml:4: environment.obstacles[0].type: unknown obstacle type 'cube' "
+       "(allowed: sphere, "
        "cylinder, plane, straight_tube, curved_tube)"},
       {"bad_check_op.yaml",
        "bad_check_op.yaml:4: checks[0].op: unknown comparison '=<' (allowed: <=, >=, <, >, ==)"},
       {"check_missing_metric.yaml",
-       "check_missing_metric.yaml:3: checks[0].metric: required field is missing (the name of a metric, e.g. "
+       "check_missing_metric.yaml:3: checks[0].metric: required field is missing (the name of a "
+       "metric, e.g. "
        "tip.rms_error)"},
       {"negative_radius.yaml",
        "negative_radius.yaml:7: environment.obstacles[0].radius: must be positive (got -5)"},
       {"plane_axis_not_unit.yaml",
-       "plane_axis_not_unit.yaml:6: environment.obstacles[0].axis: must be a unit vector (got norm 2)"},
+       "plane_axis_not_unit.yaml:6: environment.obstacles[0].axis: must be a unit vector (got norm "
+       "2)"},
       {"obstacles_not_list.yaml",
-       "obstacles_not_list.yaml:4: environment.obstacles: must be a list of obstacles (got a mapping)"},
+       "obstacles_not_list.yaml:4: environment.obstacles: must be a list of obstacles (got a "
+       "mapping)"},
       {"disappear_before_appear.yaml",
-       "disappear_before_appear.yaml:8: environment.obstacles[0].disappear: must be after appear (got disappear "
+       "disappear_before_appear.yaml:8: environment.obstacles[0].disappear: must be after appear "
+       "(got disappear "
        "1 s, appear 2 s)"},
       {"missing_master_csv.yaml",
-       "missing_master_csv.yaml:4: master.file: the master CSV file {dir}/no_such_master.csv does not exist"},
+       "missing_master_csv.yaml:4: master.file: the master CSV file {dir}/no_such_master.csv does "
+       "not exist"},
       {"malformed_master_csv.yaml",
-       "malformed_master_csv.yaml:4: master.file: malformed master CSV: {dir}/malformed_master.csv:3:5: qx: must "
+       "malformed_master_csv.yaml:4: master.file: malformed master CSV: "
+       "{dir}/malformed_master.csv:3:5: qx: must "
        "be a finite number (got 'abc')"},
       {"nan_value.yaml", "nan_value.yaml:3: plant.mu: must be a finite number (got .nan)"},
       {"bad_units.yaml", "bad_units.yaml:2: units: unknown length unit 'cm' (allowed: m, mm)"},
-      {"quintic_missing_to.yaml", "quintic_missing_to.yaml:3: trajectory.to: required field is missing"},
+      {"quintic_missing_to.yaml",
+       "quintic_missing_to.yaml:3: trajectory.to: required field is missing"},
       {"to_for_sinusoid.yaml",
-       "to_for_sinusoid.yaml:7: trajectory.to: does not apply to a sinusoid trajectory (only quintic has a goal)"},
-      {"yaml_syntax_error.yaml", "yaml_syntax_error.yaml:3: YAML syntax error: end of map flow not found"},
-      {"empty.yaml", "empty.yaml:1: empty scenario (expected a mapping of scenario fields, see docs/scenarios.md)"},
+       "to_for_sinusoid.yaml:7: trajectory.to: does not apply to a sinusoid trajectory (only "
+       "quintic has a goal)"},
+      {"yaml_syntax_error.yaml",
+       "yaml_syntax_error.yaml:3: YAML syntax error: end of map flow not found"},
+      {"empty.yaml",
+       "empty.yaml:1: empty scenario (expected a mapping of scenario fields, see "
+       "docs/scenarios.md)"},
       {"seed_negative.yaml",
        "seed_negative.yaml:2: seed: must be an integer from 0 to 18446744073709551615 (got '-3')"},
-      {"list_for_bool.yaml", "list_for_bool.yaml:3: plant.ideal: must be true or false (got a list)"},
+      {"list_for_bool.yaml",
+       "list_for_bool.yaml:3: plant.ideal: must be true or false (got a list)"},
       {"teleop_without_master.yaml",
-       "teleop_without_master.yaml:3: controller: type teleop needs a master (master.type csv or targets)"},
-      {"duplicate_key.yaml", "duplicate_key.yaml:4: duration: duplicate key (first given at line 2)"},
+       "teleop_without_master.yaml:3: controller: type teleop needs a master (master.type csv or "
+       "targets)"},
+      {"duplicate_key.yaml",
+       "duplicate_key.yaml:4: duration: duplicate key (first given at line 2)"},
       {"dropout_probability.yaml",
-       "dropout_probability.yaml:4: plant.tracker.dropout_rate: must be a probability below 1 (got 1.5)"},
+       "dropout_probability.yaml:4: plant.tracker.dropout_rate: must be a probability below 1 (got "
+       "1.5)"},
       {"tip_wrench_five_items.yaml",
-       "tip_wrench_five_items.yaml:4: plant.tip_wrench.wrench: must be a list of 6 numbers [fx, fy, fz, mx, my, "
+       "tip_wrench_five_items.yaml:4: plant.tip_wrench.wrench: must be a list of 6 numbers [fx, "
+       "fy, fz, mx, my, "
        "mz] (N, N m) (got 5 items)"},
   };
   return cases;
 }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-  for (size_t i = s.find(from); i != std::string::npos; i = s.find(from, i + to.size())) s.replace(i, from.size(), to);
+  for (size_t i = s.find(from); i != std::string::npos; i = s.find(from, i + to.size()))
+    s.replace(i, from.size(), to);
   return s;
 }
 
@@ -684,7 +739,8 @@ TEST(BadScenarios, EachFileGivesItsMessage) {
   for (const auto& [file, expected] : bad_cases()) {
     SCOPED_TRACE(file);
     const std::string path = kBadDir + "/" + file;
-    EXPECT_EQ(error_of([&] { load_scenario_file(path); }), kBadDir + "/" + replace_all(expected, "{dir}", dir));
+    EXPECT_EQ(error_of([&] { load_scenario_file(path); }),
+              kBadDir + "/" + replace_all(expected, "{dir}", dir));
   }
 }
 
@@ -694,7 +750,8 @@ TEST(BadScenarios, EveryFileOfTheFolderHasACaseAndThereAreAtLeastTwenty) {
     if (entry.path().extension() == ".yaml") files.insert(entry.path().filename().string());
   }
   EXPECT_GE(files.size(), 20u);
-  for (const std::string& f : files) EXPECT_TRUE(bad_cases().count(f)) << f << " has no expected message";
+  for (const std::string& f : files)
+    EXPECT_TRUE(bad_cases().count(f)) << f << " has no expected message";
   for (const auto& [f, msg] : bad_cases()) EXPECT_TRUE(files.count(f)) << f << " is missing";
 }
 
