@@ -96,6 +96,32 @@ TEST(CollisionLog, OnlineAndOfflinePathsAgree) {
   EXPECT_NEAR(a.segments[0].collision.estimate.sigma, online.segments()[0].estimate.sigma, 1e-5);
 }
 
+TEST(CollisionLog, AWrittenLogReadsBackToTheSameSamples) {
+  SyntheticTracker tracker{SyntheticTrackerOptions{}};
+  const SyntheticRun run = test::chapter4_run({}, &tracker);
+  CollisionLog log = log_of(run);
+  log.has_forces = log.has_model_forces = true;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    log.tau_lc.push_back(VecX::Constant(9, -1.5 + 1e-3 * static_cast<double>(i)));
+    log.tau_model.push_back(VecX::Constant(9, -1.4));
+  }
+  std::ostringstream out;
+  write_collision_log(test::bajo3seg(), log, out);
+  std::istringstream in(out.str());
+  const CollisionLog back = read_collision_log(test::bajo3seg(), in, "round.csv");
+  ASSERT_EQ(back.t.size(), log.t.size());
+  ASSERT_TRUE(back.has_forces && back.has_model_forces);
+  for (size_t i = 0; i < log.t.size(); ++i) {
+    EXPECT_EQ(back.t[i], log.t[i]);
+    EXPECT_EQ((back.psi[i] - log.psi[i]).norm(), 0.0);
+    EXPECT_LT((back.base[i].p - log.base[i].p).norm(), 1e-15);
+    for (size_t k = 0; k < 3; ++k) {
+      EXPECT_LT((back.end[i][k].R - log.end[i][k].R).norm(), 1e-14);
+    }
+    EXPECT_EQ((back.tau_lc[i] - log.tau_lc[i]).norm(), 0.0);
+  }
+}
+
 TEST(CollisionLog, BadNumberNamesLineAndColumn) {
   const std::string text = small_log_with(4, 2, "abc");
   const std::string e = error_of(text);

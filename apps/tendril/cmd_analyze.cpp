@@ -1,0 +1,187 @@
+// `tendril analyze collision ROBOT --log FILE [--json]`: the online collision detector (SMD,
+// Algorithm 4; JFD when the log has load cells) and contact location (Algorithm 5) run over a
+// recorded CSV log. Format: docs/analyze.md.
+
+#include <memory>
+#include <ostream>
+
+#include "cli_util.hpp"
+#include "command.hpp"
+#include "tendril/sensing/collision_log.hpp"
+
+namespace tendril::cli {
+namespace {
+
+struct AnalyzeCollisionOptions {
+  std::string robot;
+  std::string log;
+  bool json = false;
+  std::string combination = "smd";
+  double zeta = 0.0;
+  int window = 25;
+  int q = 12;
+  double epsilon = 0.0;  // > 0: fixed threshold
+  bool no_baseline = false;
+};
+
+Json summary_json(const sensing::SeriesSummary& s) {
+  if (s.samples == 0) return nullptr;
+  return Json{{"samples", s.samples}, {"mean", number_json(s.mean)},
+              {"median", number_json(s.median)}, {"p95", number_json(s.p95)},
+              {"max", number_json(s.max)}, {"max_time", number_json(s.max_time)}};
+}
+
+Json optional_time(bool on, double t) { return on ? number_json(t) : Json(nullptr); }
+
+sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
+  sensing::CollisionOptions opts;
+  if (o.combination == "smd") opts.combination = sensing::DetectorCombination::kSmd;
+  else if (o.combination == "jfd") opts.combination = sensing::DetectorCombination::kJfd;
+  else if (o.combination == "either") opts.combination = sensing::DetectorCombination::kEither;
+  else if (o.combination == "both") opts.combination = sensing::DetectorCombination::kBoth;
+  else throw ArgError("--detector", "must be smd, jfd, either or both, got '" + o.combination + "'");
+  opts.smd.zeta = o.zeta;
+  opts.smd.filter.window = o.window;
+  opts.smd.window_q = o.q;
+  opts.jfd.window_q = o.q;
+  opts.contact.correlated_samples = o.window;
+  if (o.epsilon > 0.0) {
+    opts.smd.threshold = sensing::ThresholdMode::kFixed;
+    opts.smd.epsilon = o.epsilon;
+  }
+  if (o.no_baseline) opts.smd.baseline_time = 0.0;
+  std::string why;
+  if (!opts.smd.filter.is_valid(&why)) throw ArgError("--window", why);
+  if (!opts.is_valid(&why)) throw ArgError("analyze collision", why);
+  return opts;
+}
+
+int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
+  const model::Robot robot = load_robot_arg(o.robot);
+  const sensing::CollisionOptions opts = detector_options(o);
+  const sensing::CollisionLog log = sensing::read_collision_log_file(robot, o.log);
+  if (opts.combination != sensing::DetectorCombination::kSmd && !log.has_forces) {
+    throw ArgError("--detector", "'" + o.combination + "' needs load-cell columns (<q>.force) in the log");
+  }
+  const sensing::CollisionAnalysis a = sensing::analyze_collision_log(robot, log, opts);
+  const auto seg_name = [&a](int k) -> Json {
+    return k < 0 ? Json(nullptr) : Json(a.segments[static_cast<size_t>(k)].name);
+  };
+
+  if (o.json) {
+    Json segments = Json::array();
+    for (const sensing::SegmentAnalysis& s : a.segments) {
+      const sensing::SegmentCollision& c = s.collision;
+      Json contact = nullptr;
+      if (c.located && c.estimate.valid) {
+        Json mean_smd = Json::array();
+        for (int j = 0; j < c.estimate.num_disks; ++j) {
+          mean_smd.push_back(number_json(c.estimate.mean_smd[static_cast<size_t>(j)]));
+        }
+        contact = Json{{"disk", c.estimate.disk},
+                       {"sigma_disk", number_json(c.estimate.sigma_disk)},
+                       {"sigma", number_json(c.estimate.sigma)},
+                       {"sigma_std", number_json(c.estimate.sigma_std)},
+                       {"samples", c.estimate.samples},
+                       {"theta_c", number_json(c.contact_theta)},
+                       {"delta_c", number_json(c.contact_delta)},
+                       {"mean_smd", mean_smd}};
+      }
+      segments.push_back(Json{{"name", s.name},
+                              {"smd", summary_json(s.smd)},
+                              {"smd_raw", summary_json(s.smd_raw)},
+                              {"epsilon", summary_json(s.epsilon)},
+                              {"jfd", summary_json(s.jfd)},
+                              {"enabled_from", number_json(s.enabled_from)},
+                              {"enabled_to", number_json(s.enabled_to)},
+                              {"detected", c.collision},
+                              {"detect_time", optional_time(c.collision, c.time)},
+                              {"smd_time", optional_time(c.smd_detected, c.smd_time)},
+                              {"jfd_time", optional_time(c.jfd_detected, c.jfd_time)},
+                              {"role", sensing::segment_role_name(c.role)},
+                              {"contact", contact}});
+    }
+    Json events = Json::array();
+    for (const sensing::CollisionEvent& e : a.events) {
+      events.push_back(Json{{"t", number_json(e.t)},
+                            {"segment", seg_name(e.segment)},
+                            {"kind", sensing::event_kind_name(e.kind)},
+                            {"value", number_json(e.value)}});
+    }
+    print_json(ctx.out(), Json{{"robot", a.robot},
+                               {"log", a.source},
+                               {"samples", a.samples},
+                               {"rate_hz", number_json(a.rate_hz)},
+                               {"detector", sensing::combination_name(opts.combination)},
+                               {"zeta", number_json(a.zeta)},
+                               {"lag_s", number_json(a.lag_s)},
+                               {"whole_arm", a.whole_arm},
+                               {"segments", segments},
+                               {"events", events}});
+    return 0;
+  }
+
+  std::ostream& out = ctx.out();
+  out << "robot " << a.robot << ", log " << a.source << ": " << a.samples << " samples at "
+      << format_number(a.rate_hz, 6) << " Hz; detector " << sensing::combination_name(opts.combination)
+      << ", gate zeta " << format_number(a.zeta, 4) << " rad/s, filter lag "
+      << format_number(a.lag_s, 4) << " s\n\n";
+  out << "screw motion deviation over the enabled samples [mm]\n";
+  Table smd({"SEGMENT", "SAMPLES", "MEAN", "MEDIAN", "P95", "MAX", "AT [s]", "EPS MEDIAN"});
+  for (const sensing::SegmentAnalysis& s : a.segments) {
+    smd.add_row({s.name, std::to_string(s.smd.samples), format_number(s.smd.mean * 1e3, 4),
+                 format_number(s.smd.median * 1e3, 4), format_number(s.smd.p95 * 1e3, 4),
+                 format_number(s.smd.max * 1e3, 4), format_number(s.smd.max_time, 5),
+                 format_number(s.epsilon.median * 1e3, 4)});
+  }
+  smd.print(out, "  ");
+  out << "\ndetections\n";
+  Table det({"SEGMENT", "DETECTED", "AT [s]", "ROLE", "DISK", "SIGMA [mm]", "+- [mm]"});
+  for (const sensing::SegmentAnalysis& s : a.segments) {
+    const sensing::SegmentCollision& c = s.collision;
+    const bool loc = c.located && c.estimate.valid;
+    det.add_row({s.name, c.collision ? "yes" : "no", c.collision ? format_number(c.time, 6) : "-",
+                 sensing::segment_role_name(c.role), loc ? "d" + std::to_string(c.estimate.disk) : "-",
+                 loc ? format_number(c.estimate.sigma * 1e3, 4) : "-",
+                 loc ? format_number(c.estimate.sigma_std * 1e3, 3) : "-"});
+  }
+  det.print(out, "  ");
+  if (a.whole_arm) out << "  whole-arm constraint: every segment in contact\n";
+  out << "\nevents\n";
+  if (a.events.empty()) out << "  none\n";
+  for (const sensing::CollisionEvent& e : a.events) {
+    out << "  " << format_number(e.t, 6) << " s  "
+        << (e.segment < 0 ? std::string("robot") : a.segments[static_cast<size_t>(e.segment)].name)
+        << "  " << sensing::event_kind_name(e.kind);
+    if (e.kind == sensing::CollisionEventKind::kContactLocated) {
+      out << "  sigma " << format_number(e.value * 1e3, 4) << " mm";
+    }
+    out << "\n";
+  }
+  return 0;
+}
+
+void setup_analyze(CLI::App& app, Context& ctx) {
+  auto* analyze = app.add_subcommand("analyze", "Offline analysis of recorded data");
+  analyze->require_subcommand(1);
+  auto* cmd = analyze->add_subcommand(
+      "collision",
+      "Collision detection (SMD, JFD) and contact location over a CSV log (docs/analyze.md)");
+  auto o = std::make_shared<AnalyzeCollisionOptions>();
+  cmd->add_option("ROBOT", o->robot, "Built-in preset name or path to a description file")->required();
+  cmd->add_option("--log", o->log, "CSV log: time, commanded psi, tracker poses (docs/analyze.md)")
+      ->required();
+  cmd->add_flag("--json", o->json, "Print JSON");
+  cmd->add_option("--detector", o->combination, "smd (default), jfd, either or both");
+  cmd->add_option("--zeta", o->zeta, "Gate on |w| [rad/s]; 0 (default): the IV.15 bound");
+  cmd->add_option("--window", o->window, "Savitzky-Golay window [samples, odd] (default 25)");
+  cmd->add_option("--q", o->q, "Q of IV.17 [samples] (default 12)");
+  cmd->add_option("--epsilon", o->epsilon, "Fixed SMD threshold [m] instead of the adaptive one");
+  cmd->add_flag("--no-baseline", o->no_baseline, "Test the raw SMD of IV.14 (no bias baseline)");
+  ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
+}
+
+const CommandRegistrar kAnalyze("analyze", setup_analyze);
+
+}  // namespace
+}  // namespace tendril::cli
