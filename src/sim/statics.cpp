@@ -421,7 +421,8 @@ inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u
   Mat6 M = Mat6::Zero();
   Vec3 a = Vec3::Zero(), b = Vec3::Zero();
   double sum_c = 0.0, sum_cr2 = 0.0;
-  Mat3 ttT = Mat3::Zero(), rhat = Mat3::Zero(), twT = Mat3::Zero(), rrww = Mat3::Zero();
+  Mat3 ttT = Mat3::Zero(), twT = Mat3::Zero(), rrww = Mat3::Zero();
+  Vec3 cr = Vec3::Zero();  // sum c_i r_i: sum c_i [r_i]x = [sum c_i r_i]x
   for (int k = 0; k < c.num_present; ++k) {
     const int i = c.present[k];
     const Vec3& r = c.r[i];
@@ -436,7 +437,7 @@ inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u
     sum_c += ci;
     sum_cr2 += ci * r.squaredNorm();
     ttT.noalias() += ci * (t * t.transpose());
-    rhat += ci * hat(r);
+    cr += ci * r;
     twT.noalias() += ci * (t * w.transpose());
     rrww.noalias() += ci * (r * r.transpose() + w * w.transpose());
     const Vec3 ai = ci * u.cross(s);
@@ -446,7 +447,7 @@ inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u
   // A = sum c (I - t t^T); G = -sum c (r^ + t w^T); H = -sum c (r r^T - |r|^2 I + w w^T).
   Mat3 A = -ttT;
   A.diagonal().array() += sum_c;
-  const Mat3 G = -rhat - twT;
+  const Mat3 G = -hat(cr) - twT;
   Mat3 H = -rrww;
   H.diagonal().array() += sum_cr2;
   M.block<3, 3>(0, 0) = A;
@@ -994,7 +995,7 @@ bool StaticsSolver::friction_pass(const StaticsInput& in) {
       }
     }
   }
-  if (changed) state_.jacobian_valid = false;
+  // A mode change alters one residual row; the Broyden updates repair J (no refresh).
   return changed;
 }
 

@@ -44,13 +44,13 @@ enum class ActuatorMode {
 };
 
 struct StaticsOptions {
-  int steps_per_segment = 16;       ///< RK4 steps per segment (fixed: deterministic)
+  int steps_per_segment = 8;        ///< RK4 steps per segment (fixed: deterministic)
   int max_iterations = 60;          ///< Newton iterations per solve
   double tolerance = 1e-9;          ///< scaled residual, infinity norm
   double moment_scale = 0.01;       ///< [m]: moments are residuals in N x 10 mm
   double length_scale = 1e-3;       ///< [m]: lengths are residuals in mm
   double fd_step = 1e-7;            ///< forward-difference step in scaled unknowns
-  double refresh_rate = 0.5;        ///< refresh the Jacobian when |r| drops by less than this
+  double refresh_rate = 0.7;        ///< refresh the Jacobian when |r| drops by less than this
   int max_continuation_steps = 64;  ///< cold start: most load steps tried
   bool line_compliance = true;      ///< series spring EA/L of each actuation line
   bool backlash = true;             ///< line dead band (ActuationLine::backlash)
