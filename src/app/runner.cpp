@@ -143,8 +143,12 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   };
   check_size(tr.from, "from");
   check_size(tr.to, "to");
-  if (tr.type != "hold" && tr.type != "quintic" && tr.type != "sinusoid") {
-    throw InputError("trajectory.type: '" + tr.type + "' is not one of hold, quintic, sinusoid");
+  if (tr.type != "hold" && tr.type != "quintic" && tr.type != "sinusoid" && tr.type != "waypoints") {
+    throw InputError("trajectory.type: '" + tr.type + "' is not one of hold, quintic, sinusoid, waypoints");
+  }
+  for (const VecX& w : tr.waypoints) check_size(w, "waypoints");
+  if (tr.type == "waypoints" && (tr.from.size() == 0 || tr.waypoints.empty())) {
+    throw InputError("trajectory: waypoints need from and at least one waypoint");
   }
   if (tr.type == "quintic" && (tr.from.size() == 0 || tr.to.size() == 0)) {
     throw InputError("trajectory: a quintic needs from and to");
@@ -283,6 +287,13 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
 
 Loop::~Loop() = default;
 
+void Loop::rewind() {
+  rec_.clear_rows();
+  frames_ = 0;
+  frame_contacts_.clear();
+  events_.clear();
+}
+
 void Loop::event(double t, const char* what, int segment) {
   if (events_.size() < events_.capacity()) events_.push_back({t, what, segment});
 }
@@ -326,6 +337,14 @@ void Loop::input_tick(int k, double t) {
   psi_dot_d_.setZero();
   if (tr.type == "quintic") {
     math::quintic(tr.from, tr.to, tr.start, tr.duration, t, psi_d_, psi_dot_d_);
+  } else if (tr.type == "waypoints") {
+    // One rest-to-rest quintic of `duration` per waypoint, from the previous one.
+    const double u = (t - tr.start) / tr.duration;
+    const int nw = static_cast<int>(tr.waypoints.size());
+    const int i = std::clamp(static_cast<int>(std::floor(u)), 0, nw - 1);
+    const VecX& a = i == 0 ? tr.from : tr.waypoints[static_cast<size_t>(i - 1)];
+    math::quintic(a, tr.waypoints[static_cast<size_t>(i)], tr.start + i * tr.duration, tr.duration, t, psi_d_,
+                  psi_dot_d_);
   } else if (tr.type == "sinusoid" && t >= tr.start) {
     const int c = robot_.psi_index(tr.coordinate);
     const double w = 2.0 * M_PI * tr.frequency;
@@ -377,6 +396,7 @@ void Loop::tick(int k) {
     event(t, "command rejected: robot holds its last safe setpoints", -1);
   }
   hw_.write(t, dt_);
+  sim_.step(dt_);
   hw_.read(t + dt_, dt_);
   if ((k + 1) % div_record_ == 0) record(t + dt_);
   if ((k + 1) % div_replay_ == 0) capture_frame(t + dt_);

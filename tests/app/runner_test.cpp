@@ -40,6 +40,7 @@ class FakeSimulation final : public Simulation, public hal::RobotInterface {
     solve();
   }
   void schedule(double) override {}
+  void step(double) override {}
   void truth(PlantTruth& out) const override {
     const int nseg = robot_.num_segments();
     out.X_W_segment_base.resize(static_cast<size_t>(nseg));
@@ -251,6 +252,7 @@ class NullSimulation final : public Simulation, public hal::RobotInterface {
   hal::RobotInterface& robot() override { return *this; }
   void initialize(const Eigen::Ref<const VecX>& q) override { q_ = q; }
   void schedule(double) override {}
+  void step(double) override {}
   void truth(PlantTruth& out) const override {
     const size_t nseg = static_cast<size_t>(robot_.num_segments());
     out.X_W_segment_base.resize(nseg);

@@ -367,3 +367,78 @@ TEST(CliBench, JsonReportsCpuCoresAndNamedBenchmarks) {
 #endif
 
 }  // namespace
+
+// ---- tendril run / tendril scenarios ---------------------------------------------------------
+
+namespace {
+
+TEST(CliRun, ShortRunWritesTheRunFolderAndSummary) {
+  const std::string dir = "/tmp/tendril_cli_test_run";
+  std::system(("rm -rf " + dir).c_str());
+  const Result r = run_tendril({"run", "free-motion", "--set", "duration=0.2", "--out", dir, "--quiet"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json summary = Json::parse(read_file(dir + "/summary.json"));
+  EXPECT_EQ(summary["scenario"], "free-motion");
+  EXPECT_EQ(summary["seed"], 1);
+  EXPECT_TRUE(summary["metrics"].contains("tip.pos_error_mm.rms"));
+  EXPECT_TRUE(summary["checks"].is_array());
+  for (const char* f : {"/scenario.yaml", "/timeseries.csv", "/report.html"}) {
+    EXPECT_FALSE(read_file(dir + f).empty()) << f;
+  }
+}
+
+TEST(CliRun, UnknownScenarioExitsTwoNamingIt) {
+  const Result r = run_tendril({"run", "no-such-scenario", "--quiet"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("no-such-scenario"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.rfind("tendril: error: ", 0), 0u) << r.err;
+}
+
+TEST(CliRun, BadScenarioLeavesNoRunFolder) {
+  const std::string dir = "/tmp/tendril_cli_test_bad_run";
+  std::system(("rm -rf " + dir + " " + dir + ".partial").c_str());
+  const std::string bad = std::string(TENDRIL_SOURCE_DIR) + "/tests/app/bad_scenarios/negative_duration.yaml";
+  const Result r = run_tendril({"run", bad, "--out", dir, "--quiet"});
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("duration"), std::string::npos) << r.err;
+  EXPECT_TRUE(read_file(dir + "/summary.json").empty());
+  EXPECT_NE(std::system(("test -e " + dir).c_str()), 0);
+  EXPECT_NE(std::system(("test -e " + dir + ".partial").c_str()), 0);
+}
+
+TEST(CliRun, BadOverrideExitsTwo) {
+  const Result r = run_tendril({"run", "free-motion", "--set", "duration=-1", "--quiet"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("duration"), std::string::npos) << r.err;
+}
+
+TEST(CliScenarios, JsonListsTheBuiltInScenarios) {
+  const Result r = run_tendril({"scenarios", "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  bool has_default = false;
+  for (const Json& s : j["scenarios"]) has_default |= s["name"] == "default";
+  EXPECT_TRUE(has_default);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(CliRun, SameSeedGivesByteIdenticalRecordingsAndAnotherSeedChangesTheNoise) {
+  auto run = [](const std::string& dir, const std::string& seed) {
+    std::system(("rm -rf " + dir).c_str());
+    const Result r = run_tendril({"run", "free-motion", "--set", "duration=0.3", "--seed", seed, "--out", dir,
+                                  "--quiet", "--no-report"});
+    EXPECT_EQ(r.status, 0) << r.err;
+    return read_file(dir + "/timeseries.csv") + read_file(dir + "/summary.json");
+  };
+  const std::string a = run("/tmp/tendril_cli_det_a", "5");
+  const std::string b = run("/tmp/tendril_cli_det_b", "5");
+  const std::string c = run("/tmp/tendril_cli_det_c", "6");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+}
+
+}  // namespace

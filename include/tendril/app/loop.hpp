@@ -47,6 +47,8 @@ class Recorder {
   const std::vector<std::string>& units() const { return units_; }
   double at(int row, int col) const { return data_[static_cast<size_t>(row) * names_.size() + static_cast<size_t>(col)]; }
   int column(const std::string& name) const;  ///< -1 when absent
+  /// Forgets the recorded rows, keeping the columns and the capacity.
+  void clear_rows() { rows_ = 0; }
   /// CSV text: a header of names and one line per row, numbers in shortest round-trip form.
   std::string csv() const;
 
@@ -66,6 +68,8 @@ class Loop {
   double dt() const { return dt_; }
   /// Advances one joint-rate tick (k = 0 .. num_ticks-1). Allocation-free.
   void tick(int k);
+  /// Forgets what was recorded so far (benchmarks that tick beyond the scenario's duration).
+  void rewind();
   /// Metrics, checks and the report data of the run so far.
   RunResult finish() const;
   const Recorder& recorder() const { return rec_; }

@@ -51,6 +51,8 @@ class Simulation {
   virtual void initialize(const Eigen::Ref<const VecX>& q) = 0;
   /// Time-scheduled parts of the scenario (obstacles appearing, a tip weight) at time t.
   virtual void schedule(double t) = 0;
+  /// Advances the simulated robot by dt after the commands were written.
+  virtual void step(double dt) = 0;
   /// Ground truth of the last step; `out` keeps its sizes between calls.
   virtual void truth(PlantTruth& out) const = 0;
 };
