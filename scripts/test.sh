@@ -4,12 +4,15 @@
 #   2. address + undefined-behaviour sanitizer build in build/sanitize, the unit and CLI tests;
 #   3. install to build/install and build and run examples/consumer against the installed
 #      package (find_package(tendril)).
-# Exits non-zero on the first failure. TENDRIL_JOBS sets the parallelism (default: all cores).
+# A failed build stops the script; failed tests are reported and the later stages still run.
+# Exits non-zero when any stage failed. TENDRIL_JOBS sets the parallelism (default: all cores).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 jobs=${TENDRIL_JOBS:-$(nproc)}
 start=$SECONDS
+
+failed=()
 
 stage() {
   echo
@@ -30,7 +33,8 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTENDRIL_BUILD_TESTS=ON
 cmake --build build --parallel "$jobs"
 
 stage "release tests"
-ctest --test-dir build --output-on-failure --no-tests=error --parallel "$jobs"
+ctest --test-dir build --output-on-failure --no-tests=error --parallel "$jobs" ||
+  failed+=("release tests")
 
 stage "sanitizer build (address, undefined)"
 # -O1, as the sanitizers' documentation recommends: quicker to build, still fast enough to run.
@@ -42,7 +46,7 @@ stage "sanitizer tests (unit, cli)"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 ctest --test-dir build/sanitize --output-on-failure --no-tests=error --parallel "$jobs" \
-  -L '^(unit|cli)$'
+  -L '^(unit|cli)$' || failed+=("sanitizer tests")
 
 stage "install and consumer project"
 rm -rf build/install build/consumer
@@ -50,6 +54,10 @@ cmake --install build --prefix "$root/build/install" >/dev/null
 cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$root/build/install"
 cmake --build build/consumer --parallel "$jobs"
-build/consumer/tendril_consumer
+build/consumer/tendril_consumer || failed+=("consumer")
 
+if ((${#failed[@]} > 0)); then
+  stage "FAILED: ${failed[*]}"
+  exit 1
+fi
 stage "all stages passed"
