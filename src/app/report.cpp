@@ -33,12 +33,23 @@ std::string xml_escape(std::string_view text) {
   out.reserve(text.size() + 16);
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -46,9 +57,8 @@ std::string xml_escape(std::string_view text) {
 
 const char* series_colour(std::size_t k) {
   // Tableau 10, the yellow darkened for white paper.
-  static const char* const kPalette[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2",
-                                         "#59a14f", "#b6992d", "#b07aa1", "#ff9da7",
-                                         "#9c755f", "#79706e"};
+  static const char* const kPalette[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
+                                         "#b6992d", "#b07aa1", "#ff9da7", "#9c755f", "#79706e"};
   return kPalette[k % (sizeof kPalette / sizeof kPalette[0])];
 }
 
@@ -62,7 +72,9 @@ using detail::xml_escape;
   throw InputError("report: " + field + ": " + rule);
 }
 
-std::string idx(const char* name, size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; }
+std::string idx(const char* name, size_t i) {
+  return std::string(name) + "[" + std::to_string(i) + "]";
+}
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 bool finite(const Pose& X) { return X.R.allFinite() && X.p.allFinite(); }
@@ -193,8 +205,9 @@ std::string script_safe_json(const PageJson& j) {
 
 std::string checks_table(const ReportData& d) {
   if (d.checks.empty()) return "<p class=\"empty\">This run has no checks.</p>\n";
-  std::string o = "<table class=\"checks\">\n<thead><tr><th>check</th><th>result</th>"
-                  "<th class=\"num\">value</th><th class=\"num\">limit</th></tr></thead>\n<tbody>\n";
+  std::string o =
+      "<table class=\"checks\">\n<thead><tr><th>check</th><th>result</th>"
+      "<th class=\"num\">value</th><th class=\"num\">limit</th></tr></thead>\n<tbody>\n";
   for (const ReportCheck& c : d.checks) {
     o += std::string("<tr class=\"") + (c.ok ? "pass" : "fail") + "\"><td><code>" +
          xml_escape(c.name) + "</code></td><td><span class=\"pill " + (c.ok ? "pass" : "fail") +
@@ -206,8 +219,9 @@ std::string checks_table(const ReportData& d) {
 
 std::string metrics_table(const ReportData& d) {
   if (d.metrics.empty()) return "<p class=\"empty\">This run has no metrics.</p>\n";
-  std::string o = "<table class=\"metrics\">\n<thead><tr><th>metric</th>"
-                  "<th class=\"num\">value (SI)</th></tr></thead>\n<tbody>\n";
+  std::string o =
+      "<table class=\"metrics\">\n<thead><tr><th>metric</th>"
+      "<th class=\"num\">value (SI)</th></tr></thead>\n<tbody>\n";
   for (const auto& [name, value] : d.metrics)
     o += "<tr><td><code>" + xml_escape(name) + "</code></td><td class=\"num\">" + number(value) +
          "</td></tr>\n";
@@ -216,8 +230,9 @@ std::string metrics_table(const ReportData& d) {
 
 std::string events_table(const ReportData& d) {
   if (d.events.empty()) return "<p class=\"empty\">No events were recorded.</p>\n";
-  std::string o = "<table class=\"events\">\n<thead><tr><th class=\"num\">time [s]</th>"
-                  "<th>event</th></tr></thead>\n<tbody>\n";
+  std::string o =
+      "<table class=\"events\">\n<thead><tr><th class=\"num\">time [s]</th>"
+      "<th>event</th></tr></thead>\n<tbody>\n";
   for (const ReportEvent& e : d.events) {
     char t[32];
     std::snprintf(t, sizeof t, "%.3f", e.t);
@@ -246,8 +261,8 @@ std::string page_title(const ReportData& d) {
 
 void write_file_atomically(const fs::path& path, const std::string& text) {
   // Same folder as the target, so the rename cannot cross file systems.
-  fs::path tmp = path.parent_path() /
-                 ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  fs::path tmp =
+      path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
   std::error_code ec;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -271,10 +286,14 @@ void write_file_atomically(const fs::path& path, const std::string& text) {
 
 const char* obstacle_kind_name(ObstacleKind kind) {
   switch (kind) {
-    case ObstacleKind::kSphere: return "sphere";
-    case ObstacleKind::kCylinder: return "cylinder";
-    case ObstacleKind::kPlane: return "plane";
-    case ObstacleKind::kTube: return "tube";
+    case ObstacleKind::kSphere:
+      return "sphere";
+    case ObstacleKind::kCylinder:
+      return "cylinder";
+    case ObstacleKind::kPlane:
+      return "plane";
+    case ObstacleKind::kTube:
+      return "tube";
   }
   return "unknown";
 }
@@ -430,7 +449,8 @@ ReportFiles write_report(const ReportData& data, const fs::path& run_dir) {
 
   std::error_code ec;
   fs::create_directories(run_dir, ec);
-  if (ec) throw std::runtime_error("report: cannot create " + run_dir.string() + ": " + ec.message());
+  if (ec)
+    throw std::runtime_error("report: cannot create " + run_dir.string() + ": " + ec.message());
   ReportFiles files;
   if (!figures.empty()) {
     fs::create_directories(run_dir / "figures", ec);

@@ -65,13 +65,20 @@ std::string px(double v) { return fixed(v, 1); }
 // A SI prefix for values of magnitude 10^e3 (e3 a multiple of 3), "" if none fits.
 const char* si_prefix(int e3) {
   switch (e3) {
-    case -9: return "n";
-    case -6: return "\u00b5";
-    case -3: return "m";
-    case 3: return "k";
-    case 6: return "M";
-    case 9: return "G";
-    default: return "";
+    case -9:
+      return "n";
+    case -6:
+      return "\u00b5";
+    case -3:
+      return "m";
+    case 3:
+      return "k";
+    case 6:
+      return "M";
+    case 9:
+      return "G";
+    default:
+      return "";
   }
 }
 
@@ -88,15 +95,16 @@ double text_width(const std::string& s, double font_size) {
   for (unsigned char c : s) {
     if ((c & 0xC0) == 0x80) continue;  // UTF-8 continuation byte
     w += (c == 'i' || c == 'l' || c == '.' || c == ',' || c == ' ') ? 0.3
-         : std::isupper(c) || c == 'm' || c == 'w' ? 0.72 : 0.56;
+         : std::isupper(c) || c == 'm' || c == 'w'                  ? 0.72
+                                                                    : 0.56;
   }
   return w * font_size;
 }
 
 // Indices of the points to draw: every point when there are few, else per pixel column the
 // first, minimum, maximum and last point, in time order (the shape of the curve is kept).
-std::vector<size_t> reduce(const std::vector<double>& t, const std::vector<double>& y,
-                           double t0, double t1, int columns) {
+std::vector<size_t> reduce(const std::vector<double>& t, const std::vector<double>& y, double t0,
+                           double t1, int columns) {
   std::vector<size_t> keep;
   const size_t n = y.size();
   if (n <= static_cast<size_t>(4 * columns) || !(t1 > t0)) {
@@ -206,15 +214,14 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
   o.reserve(64 * 1024);
   o += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   o += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + px(W) + "\" height=\"" + px(H) +
-       "\" viewBox=\"0 0 " + px(W) + " " + px(H) + "\" font-family=\"" + font +
-       "\" font-size=\"" + px(fs) + "\">\n";
+       "\" viewBox=\"0 0 " + px(W) + " " + px(H) + "\" font-family=\"" + font + "\" font-size=\"" +
+       px(fs) + "\">\n";
   o += "<title>" + detail::xml_escape(plot.title) + "</title>\n";
   o += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   o += "<defs><clipPath id=\"plot-area\"><rect x=\"" + px(left) + "\" y=\"" + px(top) +
        "\" width=\"" + px(plot_w) + "\" height=\"" + px(plot_h) + "\"/></clipPath></defs>\n";
-  o += "<text x=\"" + px(left - 14) + "\" y=\"" + px(14 + fs) + "\" font-size=\"" +
-       px(fs * 1.2) + "\" font-weight=\"bold\" fill=\"#1f2933\">" +
-       detail::xml_escape(plot.title) + "</text>\n";
+  o += "<text x=\"" + px(left - 14) + "\" y=\"" + px(14 + fs) + "\" font-size=\"" + px(fs * 1.2) +
+       "\" font-weight=\"bold\" fill=\"#1f2933\">" + detail::xml_escape(plot.title) + "</text>\n";
 
   // Grid and ticks.
   o += "<g stroke=\"#e4e7eb\" stroke-width=\"1\">\n";
@@ -225,16 +232,16 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
     o += "<line x1=\"" + px(left) + "\" y1=\"" + px(Y(yt.value(i))) + "\" x2=\"" + px(right) +
          "\" y2=\"" + px(Y(yt.value(i))) + "\"/>\n";
   o += "</g>\n";
-  o += "<rect x=\"" + px(left) + "\" y=\"" + px(top) + "\" width=\"" + px(plot_w) +
-       "\" height=\"" + px(plot_h) + "\" fill=\"none\" stroke=\"#7b8794\" stroke-width=\"1\"/>\n";
+  o += "<rect x=\"" + px(left) + "\" y=\"" + px(top) + "\" width=\"" + px(plot_w) + "\" height=\"" +
+       px(plot_h) + "\" fill=\"none\" stroke=\"#7b8794\" stroke-width=\"1\"/>\n";
   const int xd = decimals_for(xt.step);
   o += "<g fill=\"#3e4c59\" text-anchor=\"middle\" class=\"x-ticks\">\n";
   for (int i = 0; i < xt.count; ++i) {
     const double x = X(xt.value(i));
     o += "<line x1=\"" + px(x) + "\" y1=\"" + px(bottom) + "\" x2=\"" + px(x) + "\" y2=\"" +
          px(bottom + 5) + "\" stroke=\"#7b8794\"/>";
-    o += "<text x=\"" + px(x) + "\" y=\"" + px(bottom + 7 + fs) + "\">" +
-         fixed(xt.value(i), xd) + "</text>\n";
+    o += "<text x=\"" + px(x) + "\" y=\"" + px(bottom + 7 + fs) + "\">" + fixed(xt.value(i), xd) +
+         "</text>\n";
   }
   o += "</g>\n";
   const int yd = decimals_for(yt.step * y_scale);
@@ -268,9 +275,9 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
     const double w = text_width(e.label, fs * 0.85);
     row = x < last_end + 6 ? (row + 1) % 3 : 0;
     const bool flip = x + 4 + w > right;
-    o += "<text x=\"" + px(flip ? x - 4 : x + 4) + "\" y=\"" +
-         px(top + fs * (1.0 + 1.1 * row)) + "\"" + (flip ? " text-anchor=\"end\"" : "") + ">" +
-         detail::xml_escape(e.label) + "</text>\n";
+    o += "<text x=\"" + px(flip ? x - 4 : x + 4) + "\" y=\"" + px(top + fs * (1.0 + 1.1 * row)) +
+         "\"" + (flip ? " text-anchor=\"end\"" : "") + ">" + detail::xml_escape(e.label) +
+         "</text>\n";
     last_end = std::max(last_end, flip ? x : x + 4 + w);
   }
   o += "</g>\n";

@@ -13,8 +13,8 @@ namespace tendril::testing {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-constexpr double kHold = 0.5;            // [s] at rest after the motion
-constexpr double kSphereRadius = 0.008;  // [m]
+constexpr double kHold = 0.5;                 // [s] at rest after the motion
+constexpr double kSphereRadius = 0.008;       // [m]
 constexpr double kFinalPenetration = 0.0015;  // [m] of the surface into the sphere at the end
 constexpr double kContactStiffness = 500.0;   // [N/m]
 constexpr double kDetectionDelay = 0.12;      // [s] of the "estimated" contact
@@ -39,12 +39,12 @@ Shape shape_at(const model::Robot& robot, kinematics::Workspace& ws, const VecX&
     const double theta = psi[st.psi_offset], delta = psi[st.psi_offset + 1];
     std::vector<Vec3> line;
     for (int j = 0; j < samples; ++j)
-      line.push_back(X_WB.transform(
-          kinematics::segment_frame_at(L, theta, delta, L * j / (samples - 1)).p));
+      line.push_back(
+          X_WB.transform(kinematics::segment_frame_at(L, theta, delta, L * j / (samples - 1)).p));
     std::vector<Pose> disks;
     for (int j = 0; j < st.segment.disks; ++j)
-      disks.push_back(X_WB * kinematics::segment_frame_at(L, theta, delta,
-                                                          L * j / (st.segment.disks - 1)));
+      disks.push_back(
+          X_WB * kinematics::segment_frame_at(L, theta, delta, L * j / (st.segment.disks - 1)));
     out.centrelines.push_back(std::move(line));
     out.disks.push_back(std::move(disks));
   }
@@ -159,12 +159,15 @@ app::ReportData make_demo_report(const model::Robot& robot, const DemoReportOpti
   app::ReportPlot clearance{"clearance", "Clearance to the sphere", "distance", {}, {}, true};
   app::ReportPlot force{"contact-force", "Contact force on segment 2", "force", {}, {}, true};
   for (int i : robot.segment_stages()) {
-    theta.series.push_back({robot.psi_names()[static_cast<size_t>(robot.stage(i).psi_offset)], "rad", {}});
-    delta.series.push_back({robot.psi_names()[static_cast<size_t>(robot.stage(i).psi_offset + 1)], "rad", {}});
+    theta.series.push_back(
+        {robot.psi_names()[static_cast<size_t>(robot.stage(i).psi_offset)], "rad", {}});
+    delta.series.push_back(
+        {robot.psi_names()[static_cast<size_t>(robot.stage(i).psi_offset + 1)], "rad", {}});
     clearance.series.push_back({robot.stage(i).name, "m", {}});
   }
   for (const std::string& name : robot.q_names()) q.series.push_back({name, "m", {}});
-  for (const char* axis : {"x", "y", "z"}) tip.series.push_back({std::string("tip.") + axis, "m", {}});
+  for (const char* axis : {"x", "y", "z"})
+    tip.series.push_back({std::string("tip.") + axis, "m", {}});
   force.series.push_back({"|f| seg2", "N", {}});
 
   double onset = -1.0, release = -1.0, max_force = 0.0, min_clear2 = 1e300;
@@ -182,8 +185,10 @@ app::ReportData make_demo_report(const model::Robot& robot, const DemoReportOpti
       delta.series[k].values.push_back(psi[2 * static_cast<Eigen::Index>(k) + 1]);
       clearance.series[k].values.push_back(c.clearance[k]);
     }
-    for (size_t k = 0; k < q.series.size(); ++k) q.series[k].values.push_back(qv[static_cast<Eigen::Index>(k)]);
-    for (int k = 0; k < 3; ++k) tip.series[static_cast<size_t>(k)].values.push_back(shape.tip_W.p[k]);
+    for (size_t k = 0; k < q.series.size(); ++k)
+      q.series[k].values.push_back(qv[static_cast<Eigen::Index>(k)]);
+    for (int k = 0; k < 3; ++k)
+      tip.series[static_cast<size_t>(k)].values.push_back(shape.tip_W.p[k]);
     double f2 = 0.0;
     for (const app::ReportContact& ct : c.list)
       if (ct.label.rfind(d.links[1].name, 0) == 0) f2 = ct.f_W->norm();
@@ -253,7 +258,9 @@ app::ReportData make_demo_report(const model::Robot& robot, const DemoReportOpti
       "# Demo scenario of the report fixture (kinematics only; the runner fills real runs).\n"
       "# The page must survive text such as </script> in here.\n"
       "name: demo-quintic-sphere\n"
-      "robot: " + robot.name() + "\n"
+      "robot: " +
+      robot.name() +
+      "\n"
       "seed: 1\n"
       "duration: 5.5        # s\n"
       "inputs:\n"

@@ -39,8 +39,8 @@ const ReportData& demo() {
 
 // A fresh, empty folder for one test.
 fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("tendril-report-" + name + "-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("tendril-report-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   return dir;
 }
@@ -113,10 +113,12 @@ struct PathPoints {
 std::vector<PathPoints> series_paths(const std::string& svg) {
   std::vector<PathPoints> out;
   const std::regex path("<path class=\"series\"[^>]* d=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path); it != std::sregex_iterator();
+       ++it) {
     PathPoints pp;
     std::string d;
-    for (char c : (*it)[1].str()) d += (c == 'M' || c == 'L') ? std::string(" ") + c + " " : std::string(1, c);
+    for (char c : (*it)[1].str())
+      d += (c == 'M' || c == 'L') ? std::string(" ") + c + " " : std::string(1, c);
     std::istringstream in(d);
     std::string cmd;
     double x, y;
@@ -146,7 +148,8 @@ TEST(DemoReport, Segment2StrikesTheSphereLateAndTheTipEndsWhereTheKinematicsSay)
     seg2_in_contact_at_end |= !c.estimated && c.label.rfind("seg2", 0) == 0;
   EXPECT_TRUE(seg2_in_contact_at_end);
   kinematics::Workspace ws(bajo3seg());
-  const Pose X = kinematics::forward_kinematics(bajo3seg(), ws, testing::demo_psi(bajo3seg(), 5.0, 5.0));
+  const Pose X =
+      kinematics::forward_kinematics(bajo3seg(), ws, testing::demo_psi(bajo3seg(), 5.0, 5.0));
   EXPECT_LT((d.frames.back().centrelines.back().back() - X.p).norm(), 1e-12);
 }
 
@@ -208,7 +211,8 @@ TEST(ReportPage, EmbeddedDataCarriesTheShapesTargetsAndSignals) {
       const Vec3 last = f.centrelines[k].back();
       const size_t n = flat.size();
       // Single precision in the page: 1e-7 relative, well under a micrometre here.
-      const Vec3 got(flat[n - 3].get<double>(), flat[n - 2].get<double>(), flat[n - 1].get<double>());
+      const Vec3 got(flat[n - 3].get<double>(), flat[n - 2].get<double>(),
+                     flat[n - 1].get<double>());
       EXPECT_LT((got - last).norm(), 1e-7) << "frame " << i << " link " << k;
     }
     // The target pose: position and a unit quaternion that rotates x onto R's first column.
@@ -218,7 +222,9 @@ TEST(ReportPage, EmbeddedDataCarriesTheShapesTargetsAndSignals) {
                                t[5].get<double>());
     EXPECT_NEAR(q.norm(), 1.0, 1e-6);
     EXPECT_LT((q.toRotationMatrix().col(0) - f.target->R.col(0)).norm(), 1e-6);
-    EXPECT_LT((Vec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()) - f.target->p).norm(), 1e-7);
+    EXPECT_LT(
+        (Vec3(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()) - f.target->p).norm(),
+        1e-7);
   }
   ASSERT_EQ(j["plots"].size(), d.plots.size());
   for (size_t p = 0; p < d.plots.size(); ++p) {
@@ -245,9 +251,11 @@ TEST(ReportPage, ChecksAndMetricsAreInTheStaticTable) {
   d.metrics["tip.rms_error"] = 1.25e-3;
   d.checks = {{"tip.rms_error < 1 mm", false, 1.25e-3, 1e-3}, {"ran", true, 1, 1}};
   const std::string html = report_html(d);
-  EXPECT_NE(html.find("<code>tip.rms_error</code></td><td class=\"num\">0.00125</td>"), std::string::npos);
+  EXPECT_NE(html.find("<code>tip.rms_error</code></td><td class=\"num\">0.00125</td>"),
+            std::string::npos);
   EXPECT_NE(html.find("1 of 2 checks failed"), std::string::npos);
-  EXPECT_NE(html.find("<tr class=\"fail\"><td><code>tip.rms_error &lt; 1 mm</code>"), std::string::npos);
+  EXPECT_NE(html.find("<tr class=\"fail\"><td><code>tip.rms_error &lt; 1 mm</code>"),
+            std::string::npos);
 }
 
 TEST(ReportValidation, RejectsInconsistentDataNamingTheField) {
@@ -266,26 +274,45 @@ TEST(ReportValidation, RejectsInconsistentDataNamingTheField) {
       {"frames[2].centrelines[0]: points must be finite",
        [](ReportData& d) { d.frames[2].centrelines[0][1].x() = INFINITY; }},
       {"frames[0].disks: 2 disk lists for 1 links",
-       [](ReportData& d) { d.frames[0].disks = {{Pose{}}, {Pose{}}}; }},
+       [](ReportData& d) {
+         d.frames[0].disks = {{Pose{}}, {Pose{}}};
+       }},
       {"frames[1].target: must be finite",
-       [](ReportData& d) { Pose X; X.p.y() = NAN; d.frames[1].target = X; }},
+       [](ReportData& d) {
+         Pose X;
+         X.p.y() = NAN;
+         d.frames[1].target = X;
+       }},
       {"links[0].radius: must be positive", [](ReportData& d) { d.links[0].radius = -0.001; }},
       {"links[0].name: must not be empty", [](ReportData& d) { d.links[0].name.clear(); }},
       {"obstacles[0].axis: must be a non-zero vector",
-       [](ReportData& d) { d.obstacles.push_back({ObstacleKind::kPlane, "p", Vec3::Zero(), Vec3::Zero()}); }},
+       [](ReportData& d) {
+         d.obstacles.push_back({ObstacleKind::kPlane, "p", Vec3::Zero(), Vec3::Zero()});
+       }},
       {"obstacles[0].radius: must be positive",
-       [](ReportData& d) { d.obstacles.push_back({ObstacleKind::kSphere, "s", Vec3::Zero()}); }},
-      {"obstacles[0].length: must be positive", [](ReportData& d) {
-         d.obstacles.push_back({ObstacleKind::kCylinder, "c", Vec3::Zero(), Vec3::UnitZ(), 0.01, 0.0});
+       [](ReportData& d) {
+         d.obstacles.push_back({ObstacleKind::kSphere, "s", Vec3::Zero()});
        }},
-      {"obstacles[0].thickness: must be positive", [](ReportData& d) {
-         d.obstacles.push_back({ObstacleKind::kTube, "t", Vec3::Zero(), Vec3::UnitZ(), 0.01, 0.02, 0.0});
+      {"obstacles[0].length: must be positive",
+       [](ReportData& d) {
+         d.obstacles.push_back(
+             {ObstacleKind::kCylinder, "c", Vec3::Zero(), Vec3::UnitZ(), 0.01, 0.0});
        }},
-      {"events[0].t: must be finite", [](ReportData& d) { d.events.push_back({NAN, "x"}); }},
+      {"obstacles[0].thickness: must be positive",
+       [](ReportData& d) {
+         d.obstacles.push_back(
+             {ObstacleKind::kTube, "t", Vec3::Zero(), Vec3::UnitZ(), 0.01, 0.02, 0.0});
+       }},
+      {"events[0].t: must be finite",
+       [](ReportData& d) {
+         d.events.push_back({NAN, "x"});
+       }},
       {"plots[0].series[0].values: 2 values for 3 time stamps",
        [](ReportData& d) { d.plots[0].series[0].values.pop_back(); }},
-      {"plots[0].series[0].name: must not be empty", [](ReportData& d) { d.plots[0].series[0].name.clear(); }},
-      {"plots[0].time[1]: time stamps must not decrease", [](ReportData& d) { d.plots[0].time[1] = -1; }},
+      {"plots[0].series[0].name: must not be empty",
+       [](ReportData& d) { d.plots[0].series[0].name.clear(); }},
+      {"plots[0].time[1]: time stamps must not decrease",
+       [](ReportData& d) { d.plots[0].time[1] = -1; }},
       {"plots[1].id: figure file name 'signal' is used by another plot",
        [](ReportData& d) { d.plots.push_back(d.plots[0]); }},
   };

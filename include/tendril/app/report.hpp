@@ -34,10 +34,10 @@ struct ReportLink {
 
 /// A contact point at one replay frame, in the world frame W.
 struct ReportContact {
-  Vec3 p_W = Vec3::Zero();        ///< contact point [m]
-  std::string label;              ///< e.g. "seg2 (plant)", "seg2 (estimated)"
-  std::optional<Vec3> f_W;        ///< contact force on the robot [N], drawn as an arrow
-  bool estimated = false;         ///< an estimate (drawn hollow) rather than the plant's contact
+  Vec3 p_W = Vec3::Zero();  ///< contact point [m]
+  std::string label;        ///< e.g. "seg2 (plant)", "seg2 (estimated)"
+  std::optional<Vec3> f_W;  ///< contact force on the robot [N], drawn as an arrow
+  bool estimated = false;   ///< an estimate (drawn hollow) rather than the plant's contact
 };
 
 /// The robot at one replay time stamp.
@@ -46,8 +46,8 @@ struct ReportFrame {
   std::vector<std::vector<Vec3>> centrelines;
   /// Per link: disk frames X_WD (disk normal = local z); empty: no disks for this frame.
   std::vector<std::vector<Pose>> disks;
-  std::optional<Pose> target;          ///< master target pose X_WT, if there is a master
-  std::vector<ReportContact> contacts; ///< contacts active at this time stamp
+  std::optional<Pose> target;           ///< master target pose X_WT, if there is a master
+  std::vector<ReportContact> contacts;  ///< contacts active at this time stamp
 };
 
 enum class ObstacleKind { kSphere, kCylinder, kPlane, kTube };
@@ -64,34 +64,34 @@ const char* obstacle_kind_name(ObstacleKind kind);
 struct ReportObstacle {
   ObstacleKind kind = ObstacleKind::kSphere;
   std::string name;
-  Vec3 p = Vec3::Zero();     ///< [m]
-  Vec3 axis = Vec3::UnitZ(); ///< unit vector
-  double radius = 0.0;       ///< [m]
-  double length = 0.0;       ///< [m]
-  double thickness = 0.0;    ///< [m]
+  Vec3 p = Vec3::Zero();      ///< [m]
+  Vec3 axis = Vec3::UnitZ();  ///< unit vector
+  double radius = 0.0;        ///< [m]
+  double length = 0.0;        ///< [m]
+  double thickness = 0.0;     ///< [m]
 };
 
 /// Something that happened at a time: shown on the replay timeline, the plots and the figures.
 struct ReportEvent {
-  double t = 0.0;      ///< [s]
-  std::string label;   ///< e.g. "contact seg2", "collision detected seg2"
+  double t = 0.0;     ///< [s]
+  std::string label;  ///< e.g. "contact seg2", "collision detected seg2"
 };
 
 /// A recorded signal: one value per time stamp of its plot (NaN: no value, a gap).
 struct ReportSeries {
-  std::string name;            ///< e.g. "seg2.theta"
-  std::string unit;            ///< SI unit, e.g. "rad", "m", "N"
+  std::string name;  ///< e.g. "seg2.theta"
+  std::string unit;  ///< SI unit, e.g. "rad", "m", "N"
   std::vector<double> values;
 };
 
 /// One plot: signals sharing a time base and, normally, a unit.
 struct ReportPlot {
-  std::string id;              ///< file name of its figure (figures/<id>.svg); empty: from title
-  std::string title;           ///< e.g. "Configuration of segment 2"
-  std::string y_label;         ///< quantity on the y axis, e.g. "angle"; the unit is added
-  std::vector<double> time;    ///< [s], non-decreasing
+  std::string id;            ///< file name of its figure (figures/<id>.svg); empty: from title
+  std::string title;         ///< e.g. "Configuration of segment 2"
+  std::string y_label;       ///< quantity on the y axis, e.g. "angle"; the unit is added
+  std::vector<double> time;  ///< [s], non-decreasing
   std::vector<ReportSeries> series;
-  bool figure = true;          ///< also write a static SVG figure of this plot
+  bool figure = true;  ///< also write a static SVG figure of this plot
 };
 
 /// A check of summary.json: name, whether it passed, the value and its limit.
@@ -112,15 +112,15 @@ struct ReportData {
   std::vector<std::pair<std::string, std::string>> facts;
 
   std::vector<ReportLink> links;
-  std::vector<double> time;           ///< replay time stamps [s], non-decreasing
-  std::vector<ReportFrame> frames;    ///< one per time stamp
+  std::vector<double> time;         ///< replay time stamps [s], non-decreasing
+  std::vector<ReportFrame> frames;  ///< one per time stamp
   std::vector<ReportObstacle> obstacles;
   std::vector<ReportEvent> events;
 
   std::vector<ReportPlot> plots;
   std::map<std::string, double> metrics;  ///< dotted name -> value (SI)
   std::vector<ReportCheck> checks;
-  std::string scenario_yaml;          ///< the resolved scenario, shown verbatim
+  std::string scenario_yaml;  ///< the resolved scenario, shown verbatim
 };
 
 /// What write_report wrote, as absolute or run_dir-relative paths as given.
@@ -139,9 +139,9 @@ std::string report_html(const ReportData& data);
 
 /// Options of the static figures.
 struct FigureOptions {
-  int width = 720;    ///< [px]
-  int height = 400;   ///< [px]
-  int font_size = 13; ///< [px]
+  int width = 720;     ///< [px]
+  int height = 400;    ///< [px]
+  int font_size = 13;  ///< [px]
 };
 
 /// A static SVG line plot of one plot: axes with ticks, axis labels with units, a legend, and
