@@ -216,8 +216,10 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   psi_cmd_ = psi_d_;
   if (csc_) csc_->reset(psi_d_);
   q_cmd_ = kinematics::inverse_position(robot, ws_, psi_cmd_);
+  epsilon_ = VecX::Zero(m_);
   if (sws_) {
-    q_cmd_ += statics::compensation(robot, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
+    epsilon_ = statics::compensation(robot, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
+    q_cmd_ += epsilon_;
   }
   sim_.schedule(0.0);
   sim_.initialize(q_cmd_);
@@ -388,7 +390,12 @@ void Loop::tick(int k) {
     if (k % div_tracker_ == 0) measure_configuration();
   }
   q_cmd_ = kinematics::inverse_position(robot_, ws_, psi_cmd_);
-  if (sws_) q_cmd_ += statics::compensation(robot_, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
+  // Actuation compensation (II.40-II.41) varies slowly with Psi: refreshed at the
+  // configuration-feedback rate and held in between.
+  if (sws_) {
+    if (k % div_config_ == 0) epsilon_ = statics::compensation(robot_, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
+    q_cmd_ += epsilon_;
+  }
   try {
     hw_.set_position_commands(q_cmd_);
   } catch (const InputError&) {

@@ -95,7 +95,7 @@ class Loop {
 
   kinematics::Workspace ws_, ws_meas_;
   std::unique_ptr<statics::StaticsWorkspace> sws_;
-  VecX psi_d_, psi_dot_d_, psi_cmd_, psi_meas_, psi_true_, q_cmd_, q_meas_, effort_, lambda_;
+  VecX psi_d_, psi_dot_d_, psi_cmd_, psi_meas_, psi_true_, q_cmd_, q_meas_, effort_, lambda_, epsilon_;
   VecX lo_, hi_, psi_next_;
   Eigen::Matrix<bool, Eigen::Dynamic, 1> measured_;
   std::unique_ptr<control::ConfigurationSpaceController> csc_;
