@@ -1,5 +1,6 @@
 #include "tendril/statics/actuation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -16,19 +17,24 @@ namespace {
 // proportional to Theta_k (II.18; the delta column of II.11-II.14 vanishes with the bend), so
 // the scaled columns are finite at Theta = 0 and the normal equations stay well conditioned.
 void scaled_jacobians(const Robot& robot, StaticsWorkspace& sws, const Eigen::Ref<const VecX>& psi) {
-  sws.J_joint_scaled = sws.kin.J_joint;
+  // J_joint itself is assembled here from the same terms as kinematics::joint_jacobian (II.18):
+  // theta_k column r cos(delta_k + phi), delta_k column -r Theta_k sin(delta_k + phi).
+  sws.J_joint_scaled.setZero();
+  for (const ConstantJointEntry& e : sws.joint_constants) sws.J_joint_scaled(e.row, e.col) = e.value;
   sws.J_task_scaled = sws.kin.J_task;
   const Vec3& p_tip = sws.kin.tip.p;
   for (const SegmentEnergyModel& seg : sws.segments) {
-    const int id = seg.theta_index + 1;
+    const int it = seg.theta_index, id = it + 1;
     const double delta = psi[id];
-    sws.J_joint_scaled.col(id).setZero();
+    const double cd = std::cos(delta), sd = std::sin(delta);
     for (const SegmentDriver& d : seg.drivers) {
-      sws.J_joint_scaled(d.row, id) += -d.radius * std::sin(delta + d.angle);  // II.18 / Theta
+      const double c = cd * d.cos_angle - sd * d.sin_angle;
+      const double s = sd * d.cos_angle + cd * d.sin_angle;
+      sws.J_joint_scaled(d.row, it) += d.radius * c;
+      sws.J_joint_scaled(d.row, id) += -d.radius * s;  // II.18 / Theta
     }
     // Local delta column of II.11-II.14 divided by Theta = -beta.
     const double beta = model::kTheta0 - psi[seg.theta_index];
-    const double cd = std::cos(delta), sd = std::sin(delta);
     const kinematics::ArcCoefficients a = kinematics::arc_coefficients(beta);
     const double half = kinematics::arc_coefficients(0.5 * beta).f0;
     const double f1_over_beta = 0.5 * half * half;  // (1 - cos b) / b^2
@@ -39,6 +45,47 @@ void scaled_jacobians(const Robot& robot, StaticsWorkspace& sws, const Eigen::Re
     const Vec3 r = p_tip - sws.kin.X_0[static_cast<size_t>(seg.stage)].p;
     sws.J_task_scaled.block<3, 1>(0, id) = R_base * v_local + w0.cross(r);
     sws.J_task_scaled.block<3, 1>(3, id) = w0;
+  }
+  sws.kin.J_joint = sws.J_joint_scaled;
+  for (const SegmentEnergyModel& seg : sws.segments) {
+    sws.kin.J_joint.col(seg.theta_index + 1) *= psi[seg.theta_index] - model::kTheta0;
+  }
+}
+
+// In-place Cholesky factor (lower triangle) of a small symmetric matrix; false when a pivot
+// is not clearly positive (rank deficient). Plain loops: n is small and Eigen's dynamic-size
+// paths cost more than the arithmetic here.
+bool cholesky_in_place(MatX& A) {
+  const Eigen::Index n = A.rows();
+  double scale = 0.0;
+  for (Eigen::Index j = 0; j < n; ++j) scale = std::max(scale, A(j, j));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = A(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    if (!(d > 1e-12 * scale)) return false;
+    d = std::sqrt(d);
+    A(j, j) = d;
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = A(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) v -= A(i, k) * A(j, k);
+      A(i, j) = v / d;
+    }
+  }
+  return true;
+}
+
+// Solves L L^T x = b in place for the factor of cholesky_in_place.
+void cholesky_solve_in_place(const MatX& L, double* x) {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double v = x[i];
+    for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * x[k];
+    x[i] = v / L(i, i);
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    double v = x[i];
+    for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * x[k];
+    x[i] = v / L(i, i);
   }
 }
 
@@ -51,23 +98,22 @@ void solve_tau(StaticsWorkspace& sws) {
     sws.J_joint_scaled.middleCols<2>(seg.theta_index).setZero();
     sws.rhs_scaled.segment<2>(seg.theta_index).setZero();
   }
-  sws.normal.noalias() = sws.J_joint_scaled.transpose() * sws.J_joint_scaled;
+  const Eigen::Index n = sws.normal.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      sws.normal(i, j) = sws.J_joint_scaled.col(i).dot(sws.J_joint_scaled.col(j));
+    }
+  }
   for (const SegmentEnergyModel& seg : sws.segments) {
     if (!seg.passive) continue;
     sws.normal(seg.theta_index, seg.theta_index) = 1.0;
     sws.normal(seg.theta_index + 1, seg.theta_index + 1) = 1.0;
   }
-  sws.llt.compute(sws.normal);
-  bool ok = sws.llt.info() == Eigen::Success;
-  if (ok) {
-    const double scale = sws.normal.diagonal().maxCoeff();
-    const double pivot = sws.llt.matrixLLT().diagonal().cwiseAbs2().minCoeff();
-    ok = pivot > 1e-12 * scale;
-  }
+  const bool ok = cholesky_in_place(sws.normal);
   sws.used_fallback = !ok;
   if (ok) {
     sws.y = sws.rhs_scaled;
-    sws.llt.solveInPlace(sws.y);
+    cholesky_solve_in_place(sws.normal, sws.y.data());
     sws.tau.noalias() = sws.J_joint_scaled * sws.y;
   } else {
     sws.scratch_nm = sws.J_joint_scaled.transpose();
@@ -81,8 +127,7 @@ void forces_at(const Robot& robot, StaticsWorkspace& sws, const Eigen::Ref<const
   energy_gradient_hessian(robot, sws, psi);
   kinematics::forward_kinematics(robot, sws.kin, psi);
   kinematics::task_jacobian(robot, sws.kin);
-  kinematics::joint_jacobian(robot, sws.kin, psi);
-  scaled_jacobians(robot, sws, psi);
+  scaled_jacobians(robot, sws, psi);  // also sws.kin.J_joint
   sws.generalized_force.noalias() = sws.kin.J_task.transpose() * w;
   sws.rhs_scaled = sws.grad_scaled;
   sws.rhs_scaled.noalias() -= sws.J_task_scaled.transpose() * w;
@@ -136,12 +181,12 @@ const MatX& actuation_force_jacobian(const Robot& robot, StaticsWorkspace& sws,
       sws.scratch_nn.middleRows<2>(it).setZero();
       continue;
     }
-    const double delta = psi[id];
+    const double cd = std::cos(psi[id]), sd = std::sin(psi[id]);
     sws.scratch_m.setZero();  // dJ y
     double dJt_tau_theta = 0.0, dJt_tau_delta = 0.0;
     for (const SegmentDriver& d : seg.drivers) {
-      const double dcol_theta = -d.radius * std::sin(delta + d.angle);
-      const double dcol_delta = -d.radius * std::cos(delta + d.angle);
+      const double dcol_theta = -d.radius * (sd * d.cos_angle + cd * d.sin_angle);
+      const double dcol_delta = -d.radius * (cd * d.cos_angle - sd * d.sin_angle);
       sws.scratch_m[d.row] += dcol_theta * sws.y[it] + dcol_delta * sws.y[id];
       dJt_tau_theta += dcol_theta * sws.tau[d.row];
       dJt_tau_delta += dcol_delta * sws.tau[d.row];
@@ -151,7 +196,7 @@ const MatX& actuation_force_jacobian(const Robot& robot, StaticsWorkspace& sws,
     sws.scratch_nn.col(id).noalias() -= sws.J_joint_scaled.transpose() * sws.scratch_m;
     sws.J_tau_psi.col(id) = sws.scratch_m;
   }
-  sws.llt.solveInPlace(sws.scratch_nn);
+  for (Eigen::Index j = 0; j < n; ++j) cholesky_solve_in_place(sws.normal, sws.scratch_nn.col(j).data());
   sws.J_tau_psi.noalias() += sws.J_joint_scaled * sws.scratch_nn;
   return sws.J_tau_psi;
 }
@@ -225,11 +270,12 @@ const MatX& configuration_stiffness(const Robot& robot, StaticsWorkspace& sws,
   for (const SegmentEnergyModel& seg : sws.segments) {
     const int it = seg.theta_index, id = it + 1;
     const double Theta = psi[it] - model::kTheta0;
+    const double cd = std::cos(psi[id]), sd = std::sin(psi[id]);
     double td = 0.0, dd = 0.0;
     for (const SegmentDriver& d : seg.drivers) {
       const double t = sws.tau[d.row];
-      td += t * (-d.radius * std::sin(psi[id] + d.angle));
-      dd += t * (-d.radius * std::cos(psi[id] + d.angle) * Theta);
+      td += t * (-d.radius * (sd * d.cos_angle + cd * d.sin_angle));
+      dd += t * (-d.radius * (cd * d.cos_angle - sd * d.sin_angle) * Theta);
     }
     sws.K_psi(it, id) -= td;
     sws.K_psi(id, it) -= td;

@@ -32,7 +32,6 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
       J_task_scaled(MatX::Zero(6, robot.num_psi())),
       normal(MatX::Zero(robot.num_psi(), robot.num_psi())),
       y(VecX::Zero(robot.num_psi())),
-      llt(robot.num_psi()),
       cod(robot.num_psi(), robot.num_q()),
       scratch_nm(MatX::Zero(robot.num_psi(), robot.num_q())),
       scratch_nn(MatX::Zero(robot.num_psi(), robot.num_psi())),
@@ -56,16 +55,32 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
     const model::Tube& tube = robot.stage(bb.stage).segment.secondary;
     for (int s : bb.through) {
       segments[static_cast<size_t>(model_of_stage[static_cast<size_t>(s)])].backbones.push_back(
-          {tube.E * tube.second_moment(), bb.radius, bb.angle});
+          {tube.E * tube.second_moment(), bb.radius, bb.angle, std::cos(bb.angle), std::sin(bb.angle)});
     }
   }
   for (size_t a = 0; a < robot.actuators().size(); ++a) {
     const model::Actuator& act = robot.actuators()[a];
+    const model::Stage& st = robot.stage(act.stage);
+    const int row = static_cast<int>(a);
+    switch (act.kind) {  // as kinematics::joint_jacobian (II.24-II.25, VI.16)
+      case model::ActuatorKind::kInsertion:
+      case model::ActuatorKind::kPlanarX:
+        joint_constants.push_back({row, st.psi_offset, 1.0});
+        break;
+      case model::ActuatorKind::kPlanarZ:
+        joint_constants.push_back({row, st.psi_offset + 1, 1.0});
+        break;
+      case model::ActuatorKind::kWrist:
+        joint_constants.push_back({row, st.psi_offset, st.wrist.radius});
+        break;
+      case model::ActuatorKind::kBackbone:
+        break;
+    }
     if (act.backbones.empty()) continue;
     const model::Backbone& bb = robot.backbones()[static_cast<size_t>(act.backbones.front())];
     for (int s : bb.through) {
       segments[static_cast<size_t>(model_of_stage[static_cast<size_t>(s)])].drivers.push_back(
-          {static_cast<int>(a), bb.radius, bb.angle});
+          {row, bb.radius, bb.angle, std::cos(bb.angle), std::sin(bb.angle)});
     }
   }
   // Transmission compliance per actuator (V.40-V.42, II.41); see actuation.hpp.
@@ -122,11 +137,13 @@ double segment_terms(const Robot& robot, StaticsWorkspace& sws, const Eigen::Ref
     const double delta = psi[id];
     const double L = seg.length;
     const double Th2 = Theta * Theta;
+    const double cd = std::cos(delta), sd = std::sin(delta);
     U += seg.EI_primary * Th2 / (2.0 * L);
     double g_t = seg.EI_primary * Theta / L, g_d_hat = 0.0;
     double h_tt = seg.EI_primary / L, h_td = 0.0, h_dd_hat = 0.0, gh_dt = 0.0;
     for (const CrossingBackbone& bb : seg.backbones) {
-      const double c = std::cos(delta + bb.angle), s = std::sin(delta + bb.angle);
+      const double c = cd * bb.cos_angle - sd * bb.sin_angle;  // cos(delta + phi)
+      const double s = sd * bb.cos_angle + cd * bb.sin_angle;  // sin(delta + phi)
       const double b = bb.radius * c;
       const double l = L + b * Theta;
       if (!(l > 0.0)) fail_length(robot, seg, Theta);

@@ -1,5 +1,6 @@
 #include "tendril/statics/wrench.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -90,49 +91,81 @@ const WrenchEstimate& estimate_wrench(const Robot& robot, StaticsWorkspace& sws,
     }
   }
 
-  // Sensed directions: left singular vectors of J~ (6 x s) with significant singular values.
-  sws.svd.compute(sws.A_sensed, Eigen::ComputeFullU | Eigen::ComputeThinV);
+  // Sensed directions: left singular vectors u_i of J~ (6 x s) with s_i > tol s_max, and the
+  // minimum-norm solution of J~^T w~ = f, sum u_i (v_i^T f) / s_i (V.15 first term).
   out.singular_values.setZero();
-  const auto& sv = sws.svd.singularValues();
-  const int kmax = static_cast<int>(sv.size());
-  for (int i = 0; i < kmax; ++i) out.singular_values[i] = sv[i];
-  const double smax = kmax > 0 ? sv[0] : 0.0;
-  int r = 0;
-  while (r < kmax && sv[r] > options.rank_tolerance * smax && sv[r] > 0.0) ++r;
-  out.sensed_rank = r;
-  out.directions = sws.svd.matrixU();
-  // Minimum-norm solution of J~^T w~ = f within the sensed directions: sum u_i (v_i^T f) / s_i.
   Vec6 w_scaled = Vec6::Zero();
-  for (int i = 0; i < r; ++i) {
-    w_scaled += out.directions.col(i) * (sws.svd.matrixV().col(i).dot(sws.f_sensed) / sv[i]);
+  int r = 0;
+  if (s == 2) {
+    // One segment: the 2 x 2 Gram matrix in closed form (u_i = J~ v_i / s_i), then the
+    // complement of the sensed plane from a Householder QR.
+    Eigen::SelfAdjointEigenSolver<Mat2> eig;
+    eig.computeDirect(Mat2(sws.A_sensed.transpose() * sws.A_sensed));
+    const Vec2 lam = eig.eigenvalues().cwiseMax(0.0);  // ascending
+    out.singular_values[0] = std::sqrt(lam[1]);
+    out.singular_values[1] = std::sqrt(lam[0]);
+    for (int i = 1; i >= 0; --i) {
+      if (!(lam[i] > 0.0) || !(lam[i] > options.rank_tolerance * options.rank_tolerance * lam[1])) continue;
+      const double sigma = std::sqrt(lam[i]);
+      const Vec2 v = eig.eigenvectors().col(i);
+      out.directions.col(r) = sws.A_sensed * v / sigma;
+      w_scaled += out.directions.col(r) * (v.dot(sws.f_sensed) / sigma);
+      ++r;
+    }
+    if (r == 0) {
+      out.directions.setIdentity();
+    } else {
+      Eigen::HouseholderQR<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, 2>> qr(
+          out.directions.leftCols(r));
+      const Mat6 Q = qr.householderQ();
+      out.directions.rightCols(6 - r) = Q.rightCols(6 - r);
+    }
+  } else {
+    sws.svd.compute(sws.A_sensed, Eigen::ComputeFullU | Eigen::ComputeThinV);
+    const auto& sv = sws.svd.singularValues();
+    const int kmax = static_cast<int>(sv.size());
+    for (int i = 0; i < std::min(kmax, 6); ++i) out.singular_values[i] = sv[i];
+    const double smax = kmax > 0 ? sv[0] : 0.0;
+    while (r < kmax && r < 6 && sv[r] > options.rank_tolerance * smax && sv[r] > 0.0) ++r;
+    out.directions = sws.svd.matrixU();
+    for (int i = 0; i < r; ++i) {
+      w_scaled += out.directions.col(i) * (sws.svd.matrixV().col(i).dot(sws.f_sensed) / sv[i]);
+    }
   }
+  out.sensed_rank = r;
   out.w_sensed = w_scaled;
 
-  // A priori contact (V.16-V.20): minimise (w - w_se)^T S (w - w_se) over the unsensed
-  // directions N: (N^T S N) z = N^T S (w_se - w_0), S in scaled coordinates.
+  // A priori contact (V.16-V.20): minimise (w~ - w~_se)^T S (w~ - w~_se) over the unsensed
+  // directions N: (N^T S N) z = N^T S (w~_se - w~_0), S = diag(m m^T, I) in scaled coordinates.
   const int k_free = 6 - r;
   out.unresolved.setZero();
   out.unresolved_count = 0;
   if (prior.active && k_free > 0) {
     const Vec3 m = prior.n_t.cross(prior.n_n);
-    Mat6 S = Mat6::Zero();
-    S.block<3, 3>(0, 0) = m * m.transpose();  // V.19: force off the contact plane
-    S.block<3, 3>(3, 3) = Mat3::Identity() * (l_c * l_c);  // no contact moment (scaled)
     Vec6 w_se = Vec6::Zero();
     w_se.head<3>() = prior.c_t * prior.n_t + prior.c_n * prior.n_n;  // V.20
+    const Vec6 d = w_se - w_scaled;
     const auto N = out.directions.rightCols(k_free);
-    SmallMat M = N.transpose() * S * N;
-    SmallVec rhs = N.transpose() * (S * (w_se - w_scaled));
-    Eigen::SelfAdjointEigenSolver<SmallMat> eig(M);
-    const auto& mu = eig.eigenvalues();
-    const double mu_max = std::max(mu.maxCoeff(), 1e-300);
-    const double s_scale = std::max(S.diagonal().maxCoeff(), 1e-300);
-    for (int i = 0; i < k_free; ++i) {
-      const Vec6 dir = N * eig.eigenvectors().col(i);
-      if (mu[i] > options.rank_tolerance * std::max(mu_max, s_scale)) {
-        w_scaled += dir * (eig.eigenvectors().col(i).dot(rhs) / mu[i]);
-      } else {
-        out.unresolved.col(out.unresolved_count++) = dir;
+    // S = diag(m m^T, I) (V.19): N^T S N = a a^T + N_m^T N_m with a = N_f^T m.
+    const SmallVec a = N.topRows<3>().transpose() * m;
+    const SmallMat M = a * a.transpose() + N.bottomRows<3>().transpose() * N.bottomRows<3>();
+    const SmallVec rhs = a * m.dot(d.head<3>()) + N.bottomRows<3>().transpose() * d.tail<3>();
+    Eigen::LDLT<SmallMat> ldlt(M);
+    const double d_min = ldlt.vectorD().cwiseAbs().minCoeff();
+    if (ldlt.info() == Eigen::Success && d_min > options.rank_tolerance) {
+      const SmallVec z = ldlt.solve(rhs);
+      w_scaled += N * z;
+    } else {
+      // Some directions are not constrained by the prior either: find and report them.
+      Eigen::SelfAdjointEigenSolver<SmallMat> eig(M);
+      const auto& mu = eig.eigenvalues();
+      for (int i = 0; i < k_free; ++i) {
+        const Vec6 dir = N * eig.eigenvectors().col(i);
+        if (mu[i] > options.rank_tolerance) {
+          w_scaled += dir * (eig.eigenvectors().col(i).dot(rhs) / mu[i]);
+        } else {
+          out.unresolved.col(out.unresolved_count++) = dir;
+        }
       }
     }
   } else {
@@ -147,19 +180,39 @@ const WrenchEstimate& estimate_wrench(const Robot& robot, StaticsWorkspace& sws,
         in_span_complement(out.unresolved, 0, out.unresolved_count, a);
   }
 
-  // Pure tip force (point contact, no moment): force directions the load cells see.
-  const auto Af = sws.A_sensed.topRows<3>();
-  const Mat3 Gf = Af * Af.transpose();
-  Eigen::SelfAdjointEigenSolver<Mat3> eig3;
-  eig3.computeDirect(Gf);
-  const Vec3 lam = eig3.eigenvalues();  // ascending
-  const double lam_max = lam[2];
-  int rf = 0;
-  for (int i = 2; i >= 0; --i) {
-    if (lam[i] > options.rank_tolerance * options.rank_tolerance * lam_max && lam[i] > 0.0) ++rf;
+  // Pure tip force (point contact, no moment): force directions the load cells see, by
+  // pivoted Gram-Schmidt on the force rows of J~ (3 x s); the rest completes a right-handed basis.
+  {
+    Mat3 F = Mat3::Zero();
+    int rf = 0;
+    double first = 0.0;
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxSensedCoordinates> A =
+        sws.A_sensed.topRows<3>();
+    while (rf < 3) {
+      int best = -1;
+      double best_norm = 0.0;
+      for (int c = 0; c < s; ++c) {
+        const double nrm = A.col(c).norm();
+        if (nrm > best_norm) {
+          best_norm = nrm;
+          best = c;
+        }
+      }
+      if (rf == 0) first = best_norm;
+      if (best < 0 || !(best_norm > options.rank_tolerance * first) || best_norm == 0.0) break;
+      F.col(rf) = A.col(best) / best_norm;
+      for (int c = 0; c < s; ++c) A.col(c) -= F.col(rf) * F.col(rf).dot(A.col(c));
+      ++rf;
+    }
+    out.force_sensed_rank = rf;
+    if (rf == 0) F.setIdentity();
+    if (rf == 1) {
+      const Vec3 seed = std::abs(F(0, 0)) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+      F.col(1) = (seed - F.col(0) * F.col(0).dot(seed)).normalized();
+    }
+    if (rf <= 2) F.col(2) = F.col(0).cross(F.col(1));
+    out.force_directions = F;
   }
-  out.force_sensed_rank = rf;
-  for (int i = 0; i < 3; ++i) out.force_directions.col(i) = eig3.eigenvectors().col(2 - i);
   return out;
 }
 

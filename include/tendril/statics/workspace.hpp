@@ -21,6 +21,7 @@ struct CrossingBackbone {
   double EI = 0.0;      ///< E I [N m^2]
   double radius = 0.0;  ///< pitch radius r [m]
   double angle = 0.0;   ///< angular position phi in the disks [rad]
+  double cos_angle = 1.0, sin_angle = 0.0;
 };
 
 /// An actuator whose q changes with a segment's bend: row of J_joint and the pitch radius
@@ -29,6 +30,13 @@ struct SegmentDriver {
   int row = 0;
   double radius = 0.0;
   double angle = 0.0;
+  double cos_angle = 1.0, sin_angle = 0.0;
+};
+
+/// A constant entry of J_joint (insertion, planar stage, wrist r_w).
+struct ConstantJointEntry {
+  int row = 0, col = 0;
+  double value = 0.0;
 };
 
 /// Per segment stage: its primary and every secondary backbone crossing it.
@@ -79,6 +87,7 @@ class StaticsWorkspace {
   std::uint64_t robot_id = 0;
   kinematics::Workspace kin;
   std::vector<SegmentEnergyModel> segments;
+  std::vector<ConstantJointEntry> joint_constants;
 
   double energy = 0.0;  ///< U [J]
   VecX grad_U;          ///< n: dU/dPsi
@@ -96,10 +105,9 @@ class StaticsWorkspace {
   MatX J_joint_scaled;  ///< m x n: J_joint with each segment's delta column divided by Theta
   VecX rhs_scaled;      ///< n: grad_U - J_task^T w, delta rows divided by Theta
   MatX J_task_scaled;   ///< 6 x n: J_task with each segment's delta column divided by Theta
-  MatX normal;          ///< n x n: J_joint_scaled^T J_joint_scaled
+  MatX normal;          ///< n x n: Cholesky factor of J_joint_scaled^T J_joint_scaled
   VecX y;               ///< n: normal^{-1} rhs_scaled
   bool used_fallback = false;  ///< rank-deficient J_joint: least-squares tau via COD
-  Eigen::LLT<MatX> llt;
   Eigen::CompleteOrthogonalDecomposition<MatX> cod;
   MatX scratch_nm;      ///< n x m
   MatX scratch_nn;      ///< n x n

@@ -10,7 +10,8 @@
 // and reported as unresolved where it does not, never invented.
 //
 // Observability is judged in scaled coordinates w~ = [f; m / l_c] with a length l_c (by default
-// the total length of the segments), so that forces and moments compare in newtons.
+// the total length of the segments), so that forces and moments compare in newtons; the prior's
+// weight S = diag(m m^T, I) of V.19 acts in the same coordinates.
 
 #include <array>
 #include <string>
