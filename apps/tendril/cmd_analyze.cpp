@@ -18,8 +18,8 @@ struct AnalyzeCollisionOptions {
   bool json = false;
   std::string combination = "smd";
   double zeta = 0.0;
-  int window = 25;
-  int q = 12;
+  int window = sensing::PoseRateOptions{}.window;
+  int q = sensing::SmdOptions{}.window_q;
   double epsilon = 0.0;  // > 0: fixed threshold
   bool no_baseline = false;
 };
@@ -174,7 +174,7 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   cmd->add_flag("--json", o->json, "Print JSON");
   cmd->add_option("--detector", o->combination, "smd (default), jfd, either or both");
   cmd->add_option("--zeta", o->zeta, "Gate on |w| [rad/s]; 0 (default): the IV.15 bound");
-  cmd->add_option("--window", o->window, "Savitzky-Golay window [samples, odd] (default 25)");
+  cmd->add_option("--window", o->window, "Savitzky-Golay window [samples, odd, 3-63] (default 63)");
   cmd->add_option("--q", o->q, "Q of IV.17 [samples] (default 12)");
   cmd->add_option("--epsilon", o->epsilon, "Fixed SMD threshold [m] instead of the adaptive one");
   cmd->add_flag("--no-baseline", o->no_baseline, "Test the raw SMD of IV.14 (no bias baseline)");
