@@ -14,6 +14,7 @@
 #include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
 #include "tendril/testing/alloc_counter.hpp"
+#include "../support/null_simulation.hpp"
 
 namespace tendril::app {
 namespace {
@@ -240,41 +241,10 @@ TEST(Runner, RatesThatDoNotDivideTheJointRateAreRejected) {
   EXPECT_THROW(Loop(sc, robot, sim), tendril::InputError);
 }
 
-// Joints at their setpoints, a fixed shape: a plant that costs nothing and allocates nothing,
-// so a tick's allocations are the runner's own.
-class NullSimulation final : public Simulation, public hal::RobotInterface {
- public:
-  explicit NullSimulation(const model::Robot& robot) : robot_(robot), q_(VecX::Zero(robot.num_q())) {
-    declare_joints(robot.q_names());
-    declare_tracker("tracker.base", false);
-    for (int s : robot.segment_stages()) declare_tracker("tracker." + robot.stage(s).name, false);
-  }
-  hal::RobotInterface& robot() override { return *this; }
-  void initialize(const Eigen::Ref<const VecX>& q) override { q_ = q; }
-  void schedule(double) override {}
-  void step(double) override {}
-  void truth(PlantTruth& out) const override {
-    const size_t nseg = static_cast<size_t>(robot_.num_segments());
-    out.X_W_segment_base.resize(nseg);
-    out.X_W_segment_end.resize(nseg);
-    out.centrelines.resize(nseg);
-    for (auto& c : out.centrelines) c.resize(2);
-  }
-  void read(double time, double) override {
-    for (int j = 0; j < num_joints(); ++j) mutable_state().set(joint_state_index(j), q_[j]);
-    for (size_t k = 0; k < trackers().size(); ++k) set_tracker_state(static_cast<int>(k), Pose{}, true, time);
-  }
-  void write(double, double) override { position_commands(q_); }
-
- private:
-  const model::Robot& robot_;
-  VecX q_;
-};
-
 TEST(Runner, TickAllocatesNothing) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
   for (const char* controller : {"joint", "csc"}) {
-    NullSimulation sim(robot);
+    test::NullSimulation sim(robot);
     Scenario sc = quintic_scenario(robot);
     sc.controller.type = controller;
     sc.controller.compensation = true;
@@ -287,7 +257,7 @@ TEST(Runner, TickAllocatesNothing) {
 
 TEST(Runner, TeleopTickAllocatesNothing) {
   const model::Robot robot = model::builtin_robot("turbt");
-  NullSimulation sim(robot);
+  test::NullSimulation sim(robot);
   Scenario sc;
   sc.name = "alloc-teleop";
   sc.robot = robot.name();
