@@ -280,6 +280,7 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
   state_.contact_pin.fill(kNaN);
   saved_state_ = state_;
   cont_input_ = make_input();
+  last_q_ = VecX::Zero(m);
 }
 
 StaticsInput StaticsSolver::make_input() const {
@@ -294,6 +295,7 @@ StaticsInput StaticsSolver::make_input() const {
 int StaticsSolver::num_unknowns() const { return base_unknowns_ + 2 * state_.num_contacts; }
 
 void StaticsSolver::reset() {
+  records_valid_ = false;
   state_.x.setZero();
   state_.num_contacts = 0;
   state_.contact_pin.fill(kNaN);
@@ -309,6 +311,7 @@ void StaticsSolver::set_state(const StaticsState& s) {
     throw InputError("plant: statics state belongs to another robot or solver");
   }
   state_ = s;
+  records_valid_ = false;
 }
 
 void StaticsSolver::check_input(const StaticsInput& in) const {
@@ -767,6 +770,7 @@ void StaticsSolver::residual(const StaticsInput& in, const Eigen::Ref<const VecX
   const int n = num_unknowns();
   if (x.size() != n || r.size() != n) throw InputError("plant: residual: wrong size of x or r");
   x_.head(n) = x;
+  records_valid_ = false;
   evaluate(in, x_.head(n), r_.head(n));
   r = r_.head(n);
 }
@@ -803,10 +807,29 @@ void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
   ++result_.jacobians;
 }
 
+bool StaticsSolver::records_reusable(const StaticsInput& in) const {
+  if (!records_valid_ || in.load_scale != last_scale_ || in.obstacles != last_obstacles_ ||
+      state_.num_contacts != last_contacts_ || in.tip_wrench_W != last_tip_) {
+    return false;
+  }
+  for (int a = 0; a < robot_->num_q(); ++a) {
+    if (robot_->actuators()[static_cast<size_t>(a)].kind != model::ActuatorKind::kBackbone &&
+        in.q[a] != last_q_[a]) {
+      return false;
+    }
+  }
+  return true;
+}
+
 bool StaticsSolver::run_newton(const StaticsInput& in) {
   const int n = num_unknowns();
   x_.head(n) = state_.x.head(n);
-  evaluate(in, x_.head(n), r_.head(n));
+  if (records_reusable(in)) {
+    assemble(in, x_.data(), r_.data());  // the rod at x is unchanged: only the targets moved
+  } else {
+    evaluate(in, x_.head(n), r_.head(n));
+  }
+  records_valid_ = false;
   double norm = inf_norm(r_.data(), n);
   result_.residual = norm;
   if (norm <= options_.tolerance) return true;
@@ -1022,6 +1045,12 @@ void StaticsSolver::finish(const StaticsInput& in) {
   // integrate() of the last evaluation was at state_.x (converged or not).
   assemble(in, state_.x.data(), r_.data());
   result_.residual = inf_norm(r_.data(), n);
+  records_valid_ = true;
+  last_tip_ = in.tip_wrench_W;
+  last_scale_ = in.load_scale;
+  last_obstacles_ = in.obstacles;
+  last_contacts_ = state_.num_contacts;
+  last_q_ = in.q;
   result_.backbone_tension.setZero();
   result_.backbone_actuator_force.setZero();
   result_.backbone_length.setZero();

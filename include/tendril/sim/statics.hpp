@@ -225,7 +225,7 @@ class StaticsSolver {
   double line_force_from_displacement(int b, double y_minus_sq) const;
   double friction_exponent(int b) const;
   double actuator_side(int b, double tau, int mode) const;
-  void resize_unknowns();
+  bool records_reusable(const StaticsInput& input) const;
 
   const model::Robot* robot_;
   StaticsOptions options_;
@@ -250,6 +250,14 @@ class StaticsSolver {
   std::array<double, kMaxBackbones> len_{};      // integrated backbone lengths
   std::array<ContactEval, kMaxContacts> ceval_{};
   Vec6 tip_residual_ = Vec6::Zero();
+  // The last integration was at state_.x with these integration inputs (warm starts then
+  // need only the assembly for their first residual).
+  bool records_valid_ = false;
+  Vec6 last_tip_ = Vec6::Zero();
+  double last_scale_ = 1.0;
+  const std::vector<Obstacle>* last_obstacles_ = nullptr;
+  int last_contacts_ = 0;
+  VecX last_q_;
   double total_length_ = 0.0;
 };
 
