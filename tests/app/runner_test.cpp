@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iomanip>
 #include <fstream>
 #include <sstream>
 
@@ -217,6 +218,53 @@ TEST(Runner, TelemanipulationReachesScriptedTargets) {
   EXPECT_LT((truth.X_W_tip.p - sc.master.targets[0].p).norm(), 0.5e-3);
   EXPECT_LT(math::rotation_angle(truth.X_W_tip.R.transpose() * sc.master.targets[0].R), 1.0 * d);
   EXPECT_GT((sc.master.targets[0].p - X0.p).norm(), 5e-3);
+}
+
+TEST(Runner, RecordedMasterMotionDrivesTheTip) {
+  // A master CSV that moves the stylus, over 2 s, by the displacement and tool-frame rotation
+  // that take the tip from its start pose to the pose of a nearby configuration (scale 1,
+  // R_t = I): the slave tip must end on that pose.
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const double d = M_PI / 180.0;
+  VecX psi0(6), psi1(6);
+  psi0 << 60 * d, 0, 60 * d, 90 * d, 60 * d, 0;
+  psi1 << 55 * d, 10 * d, 65 * d, 80 * d, 57 * d, -8 * d;
+  kinematics::Workspace ws(robot);
+  const Pose X0 = kinematics::forward_kinematics(robot, ws, psi0);
+  const Pose X1 = kinematics::forward_kinematics(robot, ws, psi1);
+  const Eigen::Quaterniond q1(Mat3(X0.R.transpose() * X1.R));
+  const fs::path csv = fs::temp_directory_path() / "tendril_runner_master.csv";
+  {
+    std::ofstream f(csv);
+    f << std::setprecision(17) << "t,x,y,z,qx,qy,qz,qw,clutch\n";
+    for (int i = 0; i <= 40; ++i) {
+      const double t = 0.05 * i, u = std::min(t / 2.0, 1.0);
+      const Vec3 p = u * (X1.p - X0.p);
+      const Eigen::Quaterniond q = Eigen::Quaterniond::Identity().slerp(u, q1);
+      f << t << "," << p.x() << "," << p.y() << "," << p.z() << "," << q.x() << "," << q.y() << "," << q.z()
+        << "," << q.w() << ",0\n";
+    }
+  }
+  Scenario sc;
+  sc.name = "test-master-csv";
+  sc.robot = robot.name();
+  sc.duration = 5.0;
+  sc.controller.type = "teleop";
+  sc.controller.compensation = false;
+  sc.trajectory.from = psi0;
+  sc.master.type = "csv";
+  sc.master.file = csv.string();
+  RunOptions opt;
+  opt.write_files = false;
+  opt.quiet = true;
+  FakeSimulation sim(robot);
+  const RunResult r = run_scenario(sc, robot, sim, opt);
+  PlantTruth truth;
+  sim.truth(truth);
+  EXPECT_LT((truth.X_W_tip.p - X1.p).norm(), 0.5e-3);
+  EXPECT_LT(math::rotation_angle(truth.X_W_tip.R.transpose() * X1.R), 1.0 * d);
+  EXPECT_GT((X1.p - X0.p).norm(), 5e-3);
+  EXPECT_LE(r.metrics.at("teleop.pos_error_mm.final"), 0.5);
 }
 
 TEST(Runner, AFailedRunLeavesNoRunFolder) {
