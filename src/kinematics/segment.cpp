@@ -28,9 +28,10 @@ ArcCoefficients arc_coefficients(double b, double s, double c, double vers) {
   return a;
 }
 
-// 1 - cos b: from cos b directly once the cancellation is harmless, else 2 sin^2(b/2).
+// 1 - cos b: from cos b directly once the cancellation is harmless (relative error below
+// 2e-13 for |b| > 0.05), else 2 sin^2(b/2).
 double versine(double b, double c) {
-  if (std::abs(b) > 0.5) return 1.0 - c;
+  if (std::abs(b) > 0.05) return 1.0 - c;
   const double h = std::sin(0.5 * b);
   return 2.0 * h * h;
 }
