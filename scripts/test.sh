@@ -38,7 +38,10 @@ ctest --test-dir build --output-on-failure --no-tests=error --parallel "$jobs" |
 
 stage "sanitizer build (address, undefined)"
 # -O1, as the sanitizers' documentation recommends: quicker to build, still fast enough to run.
-cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" \
+# GCC 12 gives false -Wmaybe-uninitialized warnings inside <regex> and <functional> with the
+# sanitizers at -O1; they would be errors under -Werror.
+cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG -Wno-maybe-uninitialized" \
   -DTENDRIL_SANITIZE=ON -DTENDRIL_BUILD_TESTS=ON -DTENDRIL_BUILD_BENCHMARKS=OFF "${launcher[@]}"
 cmake --build build/sanitize --parallel "$jobs"
 
