@@ -10,7 +10,6 @@
 #include <fstream>
 #include <functional>
 #include <limits>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -98,10 +97,14 @@ std::vector<double> group_numbers(const std::string& svg, const std::string& nam
   const size_t a = svg.find("class=\"" + name + "\"");
   const size_t b = svg.find("</g>", a);
   const std::string g = svg.substr(a, b - a);
+  // Plain string scanning: std::regex recurses per character and overflows the stack on long
+  // SVG text under AddressSanitizer.
   std::vector<double> out;
-  const std::regex text(">(-?[0-9.]+)</text>");
-  for (auto it = std::sregex_iterator(g.begin(), g.end(), text); it != std::sregex_iterator(); ++it)
-    out.push_back(std::stod((*it)[1]));
+  for (size_t e = g.find("</text>"); e != std::string::npos; e = g.find("</text>", e + 1)) {
+    const size_t open = g.rfind('>', e);
+    const std::string t = g.substr(open + 1, e - open - 1);
+    if (!t.empty() && t.find_first_not_of("-0123456789.") == std::string::npos) out.push_back(std::stod(t));
+  }
   return out;
 }
 
@@ -112,12 +115,16 @@ struct PathPoints {
 };
 std::vector<PathPoints> series_paths(const std::string& svg) {
   std::vector<PathPoints> out;
-  const std::regex path("<path class=\"series\"[^>]* d=\"([^\"]*)\"");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path); it != std::sregex_iterator();
-       ++it) {
+  const std::string tag = "<path class=\"series\"";
+  for (size_t at = svg.find(tag); at != std::string::npos; at = svg.find(tag, at + 1)) {
+    const size_t end = svg.find('>', at);
+    const size_t d0 = svg.find(" d=\"", at);
+    if (d0 == std::string::npos || d0 > end) continue;
+    const size_t d1 = svg.find('"', d0 + 4);
+    const std::string data = svg.substr(d0 + 4, d1 - d0 - 4);
     PathPoints pp;
     std::string d;
-    for (char c : (*it)[1].str())
+    for (char c : data)
       d += (c == 'M' || c == 'L') ? std::string(" ") + c + " " : std::string(1, c);
     std::istringstream in(d);
     std::string cmd;

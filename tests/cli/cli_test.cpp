@@ -115,8 +115,11 @@ void expect_matrix(const Json& m, size_t rows, size_t cols, const std::string& w
 TEST(CliHelp, EveryCommandHasHelpAndExitsZero) {
   const Result top = run_tendril({"--help"});
   EXPECT_EQ(top.status, 0);
-  for (const char* cmd : {"robots", "robot", "fk", "bench"}) {
+  for (const char* cmd : {"robots", "robot", "fk", "run", "scenarios"}) {
     EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd << " missing from --help";
+  }
+  if (TENDRIL_HAS_BENCH) {  // the bench command exists only in builds with the benchmarks
+    EXPECT_NE(top.out.find("bench"), std::string::npos) << "bench missing from --help";
   }
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
            {"robots", "--help"}, {"robot", "show", "--help"}, {"fk", "--help"}}) {
