@@ -153,7 +153,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   if (tr.type == "quintic" && (tr.from.size() == 0 || tr.to.size() == 0)) {
     throw InputError("trajectory: a quintic needs from and to");
   }
-  if (tr.type == "sinusoid") robot.psi_index(tr.coordinate);  // throws if unknown
+  if (tr.type == "sinusoid") sinusoid_index_ = robot.psi_index(tr.coordinate);  // throws if unknown
 
   const ControllerSpec& cs = sc.controller;
   if (cs.compensation) sws_ = std::make_unique<statics::StaticsWorkspace>(robot);
@@ -348,7 +348,7 @@ void Loop::input_tick(int k, double t) {
     math::quintic(a, tr.waypoints[static_cast<size_t>(i)], tr.start + i * tr.duration, tr.duration, t, psi_d_,
                   psi_dot_d_);
   } else if (tr.type == "sinusoid" && t >= tr.start) {
-    const int c = robot_.psi_index(tr.coordinate);
+    const int c = sinusoid_index_;
     const double w = 2.0 * M_PI * tr.frequency;
     psi_d_[c] += tr.amplitude * std::sin(w * (t - tr.start));
     psi_dot_d_[c] = tr.amplitude * w * std::cos(w * (t - tr.start));

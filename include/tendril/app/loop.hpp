@@ -109,6 +109,7 @@ class Loop {
   control::MasterSample master_sample_;
   Pose X_des_;
   double vf_violation_max_ = 0.0;
+  int sinusoid_index_ = -1;  ///< Psi index of a sinusoid trajectory's coordinate
   std::vector<int> tracker_of_segment_;  ///< tracker index at each segment's end disk (-1)
   int tracker_base_ = -1;
   PlantTruth truth_;
