@@ -152,7 +152,15 @@ void Plant::read(double, double) {
                       trackers_[k].last_stamp());
   }
   if (ft_index() >= 0) {
-    for (int i = 0; i < 6; ++i) st.set(ft_index() + i, input_.tip_wrench_W[i]);
+    // The applied tip wrench and the probe's contact force, both about the last end disk.
+    const StaticsResult& eq = solver_.result();
+    Vec6 F = input_.tip_wrench_W;
+    if (options_.statics.probe_radius > 0.0) {
+      const Vec3& p_disk = eq.X_stage[static_cast<size_t>(robot_->segment_stages().back())].p;
+      F.head<3>() += eq.probe_force_W;
+      F.tail<3>() += (eq.tip.p - p_disk).cross(eq.probe_force_W);
+    }
+    for (int i = 0; i < 6; ++i) st.set(ft_index() + i, F[i]);
   }
 }
 

@@ -114,6 +114,10 @@ bool StaticsOptions::is_valid(std::string* why) const {
   if (!(contact_tolerance >= 0.0)) return fail("contact_tolerance: must be >= 0");
   if (max_active_set_rounds < 1) return fail("max_active_set_rounds: must be at least 1");
   if (!(body_radius >= 0.0)) return fail("body_radius: must be >= 0");
+  if (!(probe_radius >= 0.0) || !std::isfinite(probe_radius)) return fail("probe_radius: must be >= 0");
+  if (!(probe_rigid_stiffness > 0.0) || !std::isfinite(probe_rigid_stiffness)) {
+    return fail("probe_rigid_stiffness: must be positive");
+  }
   return true;
 }
 
@@ -476,6 +480,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
   const double ms = options_.moment_scale, ls = options_.length_scale;
   const double lam = in.load_scale;
   Pose X = robot.X_WB();
+  Pose X_last_disk = X;
   Vec3 n(x[0], x[1], x[2]);
   Vec3 m(x[3] * ms, x[4] * ms, x[5] * ms);
   std::array<double, kMaxBackbones> tau{};
@@ -685,7 +690,25 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
       const Vec3 l = R.transpose() * (in.tip_wrench_W.tail<3>() * lam);
       tip_residual_.head<3>() = n - f;
       tip_residual_.tail<3>() = (m - l) / ms;
+      X_last_disk = X;
     }
+  }
+  if (options_.probe_radius > 0.0 && in.obstacles && !in.obstacles->empty()) {
+    // The probe at the chain tip: its contact force F (a smooth function of the tip position
+    // for soft obstacles) loads the last end disk with F and (p_tip - p_disk) x F.
+    double gap = 0.0;
+    const Vec3 F = sphere_contact_force(*in.obstacles, X.p, options_.probe_radius,
+                                        options_.probe_rigid_stiffness, &gap);
+    const Mat3 Rt = X_last_disk.R.transpose();
+    tip_residual_.head<3>() -= Rt * F;
+    tip_residual_.tail<3>() -= Rt * (X.p - X_last_disk.p).cross(F) / ms;
+    if (record) {
+      result_.probe_force_W = F;
+      result_.probe_gap = gap;
+    }
+  } else if (record) {
+    result_.probe_force_W.setZero();
+    result_.probe_gap = std::numeric_limits<double>::infinity();
   }
   if (record) result_.tip = X;
 }
@@ -752,7 +775,7 @@ void StaticsSolver::assemble(const StaticsInput& in, const double* x, double* r)
     const double lambda = x[base_unknowns_ + 2 * k];
     double& r1 = r[base_unknowns_ + 2 * k];
     double& r2 = r[base_unknowns_ + 2 * k + 1];
-    r1 = ob.stiffness > 0.0 ? lambda + ob.stiffness * ce.gap : ce.gap / ls;
+    r1 = ob.soft() ? lambda - contact_force_law(ob, obstacle_stiffness(ob, ce.p), ce.gap) : ce.gap / ls;
     const double pin = state_.contact_pin[static_cast<size_t>(k)];
     r2 = std::isnan(pin) ? ce.normal.dot(ce.t) : x[base_unknowns_ + 2 * k + 1] - pin;
   }

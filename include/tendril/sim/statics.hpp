@@ -65,6 +65,12 @@ struct StaticsOptions {
   int max_active_set_rounds = 12;   ///< contact and friction active-set passes per solve
   /// Body radius used for contact [m]; 0: each segment's pitch radius + secondary o.d.
   double body_radius = 0.0;
+  /// Radius of the probe sphere centred at the chain tip [m] (probe1seg: 5 mm); 0: no probe.
+  /// The probe presses on soft obstacles by their force law (and on rigid ones by a penalty
+  /// spring of probe_rigid_stiffness); its force enters the tip balance as a wrench at the
+  /// last end disk.
+  double probe_radius = 0.0;
+  double probe_rigid_stiffness = 1e4;  ///< [N/m]
 
   /// --ideal: no line compliance, backlash, friction or gravity, axially rigid backbones
   /// (the assumptions of the constant-curvature model).
@@ -115,6 +121,8 @@ struct StaticsResult {
   VecX actuator_force;         ///< per actuator: the force its load cell reads [N]
   VecX actuator_position;      ///< per actuator: position [m] (computed in force mode)
   std::vector<ContactResult> contacts;
+  Vec3 probe_force_W = Vec3::Zero();  ///< force of the obstacles on the probe sphere [N]
+  double probe_gap = 0.0;             ///< smallest signed gap of the probe sphere [m] (inf: none)
 };
 
 /// Solver memory for warm starts: the unknowns, the contact set, the friction state and the
@@ -196,6 +204,12 @@ class StaticsSolver {
     int num_term = 0;
     double mass_per_length = 0.0;
     double body_radius = 0.0;
+  /// Radius of the probe sphere centred at the chain tip [m] (probe1seg: 5 mm); 0: no probe.
+  /// The probe presses on soft obstacles by their force law (and on rigid ones by a penalty
+  /// spring of probe_rigid_stiffness); its force enters the tip balance as a wrench at the
+  /// last end disk.
+  double probe_radius = 0.0;
+  double probe_rigid_stiffness = 1e4;  ///< [N/m]
     int node_offset = 0;
   };
 
