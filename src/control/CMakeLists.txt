@@ -1,1 +1,1 @@
-tendril_layer(control SOURCES teleop.cpp redundancy.cpp motion.cpp DEPS tendril::kinematics)
+tendril_layer(control SOURCES teleop.cpp redundancy.cpp motion.cpp hybrid.cpp DEPS tendril::statics)
