@@ -48,7 +48,7 @@ void warm_solve(benchmark::State& state, bool contact) {
   if (contact) in.obstacles = &f.sphere;
   solver.solve(in);
   int k = 0;
-  double residual = 0.0;
+  double residual = 0.0, evaluations = 0.0, jacobians = 0.0;
   const std::uint64_t before = testing::allocation_count();
   for (auto _ : state) {
     // Teleoperation-sized steps: about 1 um per call on every actuator.
@@ -56,10 +56,14 @@ void warm_solve(benchmark::State& state, bool contact) {
     for (int a = 0; a < 9; ++a) in.q[a] = f.q0[a] + s * (1.0 + 0.1 * a);
     const sim::StaticsResult& r = solver.solve(in);
     residual = std::max(residual, r.residual);
+    evaluations += r.evaluations;
+    jacobians += r.jacobians;
     benchmark::DoNotOptimize(r.tip.p.data());
   }
   bench::report_allocations(state, testing::allocation_count() - before);
   state.counters["max_residual"] = residual;
+  state.counters["evaluations"] = evaluations / std::max<double>(1.0, k);
+  state.counters["jacobians"] = jacobians / std::max<double>(1.0, k);
   state.counters["contacts"] = static_cast<double>(solver.result().contacts.size());
 }
 

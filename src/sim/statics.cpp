@@ -417,58 +417,140 @@ struct RodRhs {
   Vec3 fe_W;            // distributed force per length, world
 };
 
+// Solves M x = b for a symmetric positive definite 6 x 6 M (LDL^T of the lower triangle, in
+// place; no square roots). b is overwritten with x.
+inline void spd6_solve(double (&M)[6][6], double (&b)[6]) {
+  double d_inv[6];
+#pragma GCC unroll 6
+  for (int j = 0; j < 6; ++j) {
+    double ld[6];  // L(j, k) d_k
+    double d = M[j][j];
+#pragma GCC unroll 6
+    for (int k = 0; k < j; ++k) {
+      ld[k] = M[j][k] * M[k][k];
+      d -= M[j][k] * ld[k];
+    }
+    M[j][j] = d;
+    d_inv[j] = 1.0 / d;
+#pragma GCC unroll 6
+    for (int i = j + 1; i < 6; ++i) {
+      double v = M[i][j];
+#pragma GCC unroll 6
+      for (int k = 0; k < j; ++k) v -= M[i][k] * ld[k];
+      M[i][j] = v * d_inv[j];
+    }
+  }
+#pragma GCC unroll 6
+  for (int i = 1; i < 6; ++i) {
+#pragma GCC unroll 6
+    for (int k = 0; k < i; ++k) b[i] -= M[i][k] * b[k];
+  }
+#pragma GCC unroll 6
+  for (int i = 0; i < 6; ++i) b[i] *= d_inv[i];
+#pragma GCC unroll 6
+  for (int i = 4; i >= 0; --i) {
+#pragma GCC unroll 6
+    for (int k = i + 1; k < 6; ++k) b[i] -= M[k][i] * b[k];
+  }
+}
+
 // Rucker-Webster equilibrium (plant-model.md §1.3, §4.2): solves
 // [Kse + A, G; G^T, Kbt + H] [v'; u'] = [-u x n - R^T f - a; -u x m - v x n - b]
 // with A_i = tau_i/|pdot_i| (I - t t^T), G_i = -A_i [r_i]x, H_i = [r_i]x G_i,
 // a_i = A_i (u x pdot_i) = tau_i/|pdot_i| u x pdot_i, b_i = r_i x a_i.
+// With E_i = [I, -[r_i]x] the backbone block is c_i E_i^T (I - t t^T) E_i, c_i = tau_i/|pdot_i|:
+//   sum_i c_i [I, -[r_i]x; [r_i]x, |r_i|^2 I - r_i r_i^T] - sum_i c_i g_i g_i^T, g_i = [t_i; r_i x t_i],
+// and [a; b] = [u x sum c_i pdot_i; u sum c_i (r_i . pdot_i) - sum c_i (r_i . u) pdot_i]
+// (r x (u x s) = u (r . s) - s (r . u)): one symmetric rank-one update per backbone.
 inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u, Vec3& dp,
                     Mat3& dR, Vec3& dv, Vec3& du, double* dl) {
   const Vec3 n = c.kse->cwiseProduct(v - Vec3::UnitZ());
   const Vec3 m = c.kbt->cwiseProduct(u);
-  Mat6 M = Mat6::Zero();
-  Vec3 a = Vec3::Zero(), b = Vec3::Zero();
+  double S[6][6] = {};  // sum c g g^T, lower triangle
   double sum_c = 0.0, sum_cr2 = 0.0;
-  Mat3 ttT = Mat3::Zero(), twT = Mat3::Zero(), rrww = Mat3::Zero();
-  Vec3 cr = Vec3::Zero();  // sum c_i r_i: sum c_i [r_i]x = [sum c_i r_i]x
+  double crr00 = 0.0, crr01 = 0.0, crr02 = 0.0, crr11 = 0.0, crr12 = 0.0, crr22 = 0.0;
+  double cr0 = 0.0, cr1 = 0.0, cr2 = 0.0;  // sum c r
+  double cs0 = 0.0, cs1 = 0.0, cs2 = 0.0;  // sum c pdot
+  double c_rs = 0.0;                       // sum c (r . pdot)
+  double crs0 = 0.0, crs1 = 0.0, crs2 = 0.0;  // sum c (r . u) pdot
+  const double v0 = v.x(), v1 = v.y(), v2 = v.z(), u0 = u.x(), u1 = u.y(), u2 = u.z();
   for (int k = 0; k < c.num_present; ++k) {
     const int i = c.present[k];
     const Vec3& r = c.r[i];
-    const Vec3 s = v + u.cross(r);
-    const double ns = s.norm();
+    const double r0 = r.x(), r1 = r.y(), r2 = r.z();
+    const double s0 = v0 + (u1 * r2 - u2 * r1);
+    const double s1 = v1 + (u2 * r0 - u0 * r2);
+    const double s2 = v2 + (u0 * r1 - u1 * r0);
+    const double ns = std::sqrt(s0 * s0 + s1 * s1 + s2 * s2);
     dl[k] = ns;
     const double tau = c.tau[i];
     if (tau == 0.0) continue;
-    const double ci = tau / ns;
-    const Vec3 t = s / ns;
-    const Vec3 w = r.cross(t);
+    const double inv = 1.0 / ns;
+    const double ci = tau * inv;
+    const double g[6] = {s0 * inv, s1 * inv, s2 * inv, (r1 * s2 - r2 * s1) * inv,
+                         (r2 * s0 - r0 * s2) * inv, (r0 * s1 - r1 * s0) * inv};
+#pragma GCC unroll 6
+    for (int a = 0; a < 6; ++a) {
+      const double cg = ci * g[a];
+#pragma GCC unroll 6
+      for (int b = 0; b <= a; ++b) S[a][b] += cg * g[b];
+    }
     sum_c += ci;
-    sum_cr2 += ci * r.squaredNorm();
-    ttT.noalias() += ci * (t * t.transpose());
-    cr += ci * r;
-    twT.noalias() += ci * (t * w.transpose());
-    rrww.noalias() += ci * (r * r.transpose() + w * w.transpose());
-    const Vec3 ai = ci * u.cross(s);
-    a += ai;
-    b += r.cross(ai);
+    sum_cr2 += ci * (r0 * r0 + r1 * r1 + r2 * r2);
+    crr00 += ci * r0 * r0;
+    crr01 += ci * r0 * r1;
+    crr02 += ci * r0 * r2;
+    crr11 += ci * r1 * r1;
+    crr12 += ci * r1 * r2;
+    crr22 += ci * r2 * r2;
+    cr0 += ci * r0;
+    cr1 += ci * r1;
+    cr2 += ci * r2;
+    cs0 += ci * s0;
+    cs1 += ci * s1;
+    cs2 += ci * s2;
+    c_rs += ci * (r0 * s0 + r1 * s1 + r2 * s2);
+    const double cru = ci * (r0 * u0 + r1 * u1 + r2 * u2);
+    crs0 += cru * s0;
+    crs1 += cru * s1;
+    crs2 += cru * s2;
   }
-  // A = sum c (I - t t^T); G = -sum c (r^ + t w^T); H = -sum c (r r^T - |r|^2 I + w w^T).
-  Mat3 A = -ttT;
-  A.diagonal().array() += sum_c;
-  const Mat3 G = -hat(cr) - twT;
-  Mat3 H = -rrww;
-  H.diagonal().array() += sum_cr2;
-  M.block<3, 3>(0, 0) = A;
-  M.block<3, 3>(0, 3) = G;
-  M.block<3, 3>(3, 0) = G.transpose();
-  M.block<3, 3>(3, 3) = H;
-  M.diagonal().head<3>() += *c.kse;
-  M.diagonal().tail<3>() += *c.kbt;
-  Vec6 rhs;
-  rhs.head<3>() = -u.cross(n) - R.transpose() * c.fe_W - a;
-  rhs.tail<3>() = -u.cross(m) - v.cross(n) - b;
-  const Vec6 sol = M.llt().solve(rhs);
-  dv = sol.head<3>();
-  du = sol.tail<3>();
+  // M (lower triangle) = K + sum c [I, -[cr]x; [cr]x, |r|^2 I - r r^T] - S.
+  double M[6][6];
+  const Vec3& kse = *c.kse;
+  const Vec3& kbt = *c.kbt;
+  M[0][0] = kse.x() + sum_c - S[0][0];
+  M[1][0] = -S[1][0];
+  M[1][1] = kse.y() + sum_c - S[1][1];
+  M[2][0] = -S[2][0];
+  M[2][1] = -S[2][1];
+  M[2][2] = kse.z() + sum_c - S[2][2];
+  // Lower-left block [cr]x - sum c w t^T.
+  M[3][0] = -S[3][0];
+  M[3][1] = -cr2 - S[3][1];
+  M[3][2] = cr1 - S[3][2];
+  M[4][0] = cr2 - S[4][0];
+  M[4][1] = -S[4][1];
+  M[4][2] = -cr0 - S[4][2];
+  M[5][0] = -cr1 - S[5][0];
+  M[5][1] = cr0 - S[5][1];
+  M[5][2] = -S[5][2];
+  M[3][3] = kbt.x() + sum_cr2 - crr00 - S[3][3];
+  M[4][3] = -crr01 - S[4][3];
+  M[4][4] = kbt.y() + sum_cr2 - crr11 - S[4][4];
+  M[5][3] = -crr02 - S[5][3];
+  M[5][4] = -crr12 - S[5][4];
+  M[5][5] = kbt.z() + sum_cr2 - crr22 - S[5][5];
+  const Vec3 fe_B = R.transpose() * c.fe_W;
+  const Vec3 cs(cs0, cs1, cs2);
+  const Vec3 a = u.cross(cs);
+  const Vec3 b = c_rs * u - Vec3(crs0, crs1, crs2);
+  const Vec3 top = -u.cross(n) - fe_B - a;
+  const Vec3 bottom = -u.cross(m) - v.cross(n) - b;
+  double x[6] = {top.x(), top.y(), top.z(), bottom.x(), bottom.y(), bottom.z()};
+  spd6_solve(M, x);
+  dv = Vec3(x[0], x[1], x[2]);
+  du = Vec3(x[3], x[4], x[5]);
   dp.noalias() = R * v;
   dR.noalias() = R * hat(u);
 }
