@@ -251,6 +251,7 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
   dx_ = VecX::Zero(nmax);
   r_base_ = VecX::Zero(nmax);
   lu_ = MatX::Zero(nmax, nmax);
+  Ax_ = MatX::Zero(nmax, nmax);
   piv_.assign(static_cast<size_t>(nmax), 0);
 
   const int m = robot.num_q();
@@ -880,36 +881,54 @@ void StaticsSolver::residual(const StaticsInput& in, const Eigen::Ref<const VecX
   r = r_.head(n);
 }
 
+// The Jacobian is split as J = B + A: B = (d assemble / d records) (d records / d x), the
+// part through the rod integration (tip wrench, backbone lengths, contact gaps), and
+// A = d assemble / d x with the records held, the explicit algebraic part (line compliance,
+// backlash, capstan friction, force-mode and coupled rows, soft contact laws). A is strongly
+// nonlinear (the backlash dead band is 0.02 N wide) but costs only assemblies, so it is
+// recomputed at every iterate; B is smooth and kept between solves with Broyden updates.
+
+// B by forward differences: integrate at x + h e_j, assemble at the unperturbed x.
 void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
   const int n = num_unknowns();
-  MatX& J = state_.J;
-  // Base point: r_ at x_ is current. Algebraic columns (coupled actuator positions) need
-  // only the assembly; the others a full integration.
-  r_base_.head(n) = r_.head(n);
+  MatX& B = state_.J;
+  // r_ at x_ is current (records at x_).
+  assemble(in, x_.data(), r_base_.data());
   const int alg0 = 6 + num_mech_, alg1 = base_unknowns_;
-  if (alg1 > alg0) {
-    integrate(in, x_.data(), false);
-    ++result_.evaluations;
-  }
-  for (int j = alg0; j < alg1; ++j) {
-    const double xj = x_[j];
-    const double h = options_.fd_step * std::max(1.0, std::abs(xj));
-    x_[j] = xj + h;
-    assemble(in, x_.data(), r_try_.data());
-    x_[j] = xj;
-    for (int i = 0; i < n; ++i) J(i, j) = (r_try_[i] - r_base_[i]) / h;
-  }
   for (int j = 0; j < n; ++j) {
-    if (j >= alg0 && j < alg1) continue;
+    if (j >= alg0 && j < alg1) {
+      B.col(j).head(n).setZero();  // coupled actuator positions do not enter the integration
+      continue;
+    }
     const double xj = x_[j];
     const double h = options_.fd_step * std::max(1.0, std::abs(xj));
     x_[j] = xj + h;
-    evaluate(in, x_.head(n), r_try_.head(n));
+    integrate(in, x_.data(), true);
+    ++result_.evaluations;
     x_[j] = xj;
-    for (int i = 0; i < n; ++i) J(i, j) = (r_try_[i] - r_base_[i]) / h;
+    assemble(in, x_.data(), r_try_.data());
+    for (int i = 0; i < n; ++i) B(i, j) = (r_try_[i] - r_base_[i]) / h;
   }
   state_.jacobian_valid = true;
   ++result_.jacobians;
+}
+
+// A at x (the records of the last integration held): forward differences of the assembly.
+void StaticsSolver::explicit_jacobian(const StaticsInput& in, double* x) {
+  const int n = num_unknowns();
+  assemble(in, x, r_base_.data());
+  for (int j = 0; j < n; ++j) {
+    if (j < 6) {  // n(0), m(0) enter only the integration
+      Ax_.col(j).head(n).setZero();
+      continue;
+    }
+    const double xj = x[j];
+    const double h = options_.fd_step * std::max(1.0, std::abs(xj));
+    x[j] = xj + h;
+    assemble(in, x, r_try_.data());
+    x[j] = xj;
+    for (int i = 0; i < n; ++i) Ax_(i, j) = (r_try_[i] - r_base_[i]) / h;
+  }
 }
 
 bool StaticsSolver::records_reusable(const StaticsInput& in) const {
@@ -939,15 +958,17 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
   result_.residual = norm;
   if (norm <= options_.tolerance) return true;
   bool fresh = false;
-  if (!state_.jacobian_valid) {
-    refresh_jacobian(in);
-    fresh = true;
-  }
-  auto factor = [&]() {
-    lu_.topLeftCorner(n, n) = state_.J.topLeftCorner(n, n);
+  // J = B + A at x_ (records at x_); refresh_jacobian() leaves the records perturbed, so A first.
+  auto factor = [&](bool refresh) {
+    explicit_jacobian(in, x_.data());
+    if (refresh) {
+      refresh_jacobian(in);
+      fresh = true;
+    }
+    lu_.topLeftCorner(n, n) = state_.J.topLeftCorner(n, n) + Ax_.topLeftCorner(n, n);
     lu_factor(lu_, n, piv_);
   };
-  factor();
+  factor(!state_.jacobian_valid);
   for (int it = 0; it < options_.max_iterations; ++it) {
     ++result_.iterations;
     dx_.head(n) = -r_.head(n);
@@ -975,16 +996,17 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
         evaluate(in, x_.head(n), r_.head(n));  // leave the records at state_.x
         return false;
       }
-      refresh_jacobian(in);
-      fresh = true;
-      factor();
+      evaluate(in, x_.head(n), r_.head(n));  // records back at x_
+      factor(true);
       continue;
     }
-    // Broyden update J += (dr - J dx) dx^T / |dx|^2 (good Broyden).
+    // Broyden (good) update of B along the step with the records' share of the change:
+    // B += (y - B dx) dx^T / |dx|^2, y = assemble(records(x_new), x_old) - r(x_old).
     dx_.head(n) = x_try_.head(n) - x_.head(n);
     const double dd = dx_.head(n).squaredNorm();
     if (dd > 0.0) {
-      r_base_.head(n) = r_try_.head(n) - r_.head(n);
+      assemble(in, x_.data(), r_base_.data());
+      r_base_.head(n) -= r_.head(n);
       r_base_.head(n).noalias() -= state_.J.topLeftCorner(n, n) * dx_.head(n);
       state_.J.topLeftCorner(n, n).noalias() += (r_base_.head(n) / dd) * dx_.head(n).transpose();
     }
@@ -997,11 +1019,8 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
     state_.x.head(n) = x_.head(n);
     if (norm <= options_.tolerance) return true;
     fresh = false;
-    if (rate > options_.refresh_rate) {
-      refresh_jacobian(in);
-      fresh = true;
-    }
-    factor();
+    const bool refresh = rate > options_.refresh_rate;
+    factor(refresh);
   }
   state_.x.head(n) = x_.head(n);
   evaluate(in, x_.head(n), r_.head(n));

@@ -231,6 +231,7 @@ class StaticsSolver {
   void assemble(const StaticsInput& input, const double* x, double* r);
   void evaluate(const StaticsInput& input, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r);
   void refresh_jacobian(const StaticsInput& input);
+  void explicit_jacobian(const StaticsInput& input, double* x);
   bool contact_pass(const StaticsInput& input);
   bool friction_pass(const StaticsInput& input);
   void finish(const StaticsInput& input);
@@ -259,7 +260,7 @@ class StaticsSolver {
 
   // Scratch, sized once.
   VecX x_, r_, r_try_, x_try_, dx_, r_base_;
-  MatX lu_;
+  MatX lu_, Ax_;
   std::vector<int> piv_;
   std::array<double, kMaxBackbones> len_{};      // integrated backbone lengths
   std::array<ContactEval, kMaxContacts> ceval_{};
