@@ -46,6 +46,9 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!(order_tie_s >= 0.0) || !std::isfinite(order_tie_s)) {
     return fail("order_tie_s: must be >= 0");
   }
+  if (!(distal_explains_s >= 0.0) || !std::isfinite(distal_explains_s)) {
+    return fail("distal_explains_s: must be >= 0 (0: detection order only)");
+  }
   if (max_events < 1) return fail("max_events: must be at least 1");
   return true;
 }
@@ -165,6 +168,16 @@ void CollisionDetector::combine(int k, double t) {
   c.role = explained ? SegmentRole::kAffected : SegmentRole::kContact;
   roles_[static_cast<size_t>(k)] = c.role;
   push_event(t, k, explained ? CollisionEventKind::kAffected : CollisionEventKind::kContact, 0.0);
+  if (!explained && options_.distal_explains_s > 0.0) {
+    // A proximal segment detected shortly before was deflected by this contact.
+    for (int j = 0; j < k; ++j) {
+      SegmentCollision& p = segments_[static_cast<size_t>(j)];
+      if (p.role != SegmentRole::kContact || p.time < t - options_.distal_explains_s) continue;
+      p.role = SegmentRole::kAffected;
+      roles_[static_cast<size_t>(j)] = p.role;
+      push_event(t, j, CollisionEventKind::kAffected, 0.0);
+    }
+  }
   if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
                                  [](SegmentRole r) { return r == SegmentRole::kContact; })) {
     whole_arm_ = true;

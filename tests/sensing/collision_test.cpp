@@ -96,6 +96,36 @@ TEST(CollisionDetector, AProximalDetectionAfterADistalOneIsAttributedToTheDistal
   EXPECT_TRUE(det.reaction().stop[1]);
 }
 
+TEST(CollisionDetector, ADistalDetectionSoonAfterAProximalOneExplainsTheProximalOne) {
+  // On a compliant chain a contact on segment 2 can cross segment 1's threshold first; imitated
+  // here by constraining segment 1 shortly before segment 2. Within distal_explains_s of
+  // segment 1's detection, segment 2's detection turns segment 1 into "affected"; with the rule
+  // off (detection order only) both are contacts.
+  const SyntheticContact cs[] = {{0, 2.3, 5 * length(0) / 7}, {1, 2.35, 5 * length(1) / 7}};
+  for (const double window : {0.6, 0.0}) {
+    SyntheticTracker tracker(tracker_options(9));
+    const SyntheticRun run = test::chapter4_run(cs, &tracker);
+    CollisionOptions o;
+    o.distal_explains_s = window;
+    CollisionDetector det(test::bajo3seg(), o);
+    test::feed(det, run);
+    const SegmentCollision& s1 = det.segments()[0];
+    const SegmentCollision& s2 = det.segments()[1];
+    ASSERT_TRUE(s1.collision && s2.collision);
+    ASSERT_LT(s1.time, s2.time - o.order_tie_s);
+    ASSERT_LT(s2.time - s1.time, 0.6);
+    EXPECT_EQ(s2.role, SegmentRole::kContact);
+    EXPECT_EQ(s1.role, window > 0.0 ? SegmentRole::kAffected : SegmentRole::kContact) << window;
+    EXPECT_EQ(det.reaction().stop[0], window == 0.0);  // an affected segment keeps moving
+    EXPECT_TRUE(det.reaction().stop[1]);
+  }
+  CollisionOptions bad;
+  bad.distal_explains_s = -0.1;
+  std::string why;
+  EXPECT_FALSE(bad.is_valid(&why));
+  EXPECT_NE(why.find("distal_explains_s"), std::string::npos);
+}
+
 TEST(CollisionDetector, EverySegmentInContactIsTheWholeArmConstraint) {
   SyntheticTracker tracker(tracker_options(7));
   const SyntheticContact cs[] = {{0, 1.8, 4 * length(0) / 7}, {1, 2.3, 4 * length(1) / 7},
@@ -103,6 +133,9 @@ TEST(CollisionDetector, EverySegmentInContactIsTheWholeArmConstraint) {
   const SyntheticRun run = test::chapter4_run(cs, &tracker);
   CollisionOptions o;
   o.reaction.mode = ReactionMode::kHoldAll;
+  // Contacts 0.5 s apart: within the default distal_explains_s a distal detection would explain
+  // the proximal one, so this test reads detection order only.
+  o.distal_explains_s = 0.0;
   CollisionDetector det(test::bajo3seg(), o);
   test::feed(det, run);
   EXPECT_TRUE(det.whole_arm());

@@ -13,6 +13,11 @@
 //   - a segment detected after a more distal one is deflected by that contact (kAffected).
 // A single distal contact is therefore "k contact, proximal affected"; proximal-first
 // multiple contacts are "all contact"; every segment in contact is the whole-arm constraint.
+// On a compliant chain the proximal segment's deviation can cross its threshold first (on the
+// plant a rigid obstacle on segment 2 bends segment 1 about as much as segment 2, and segment
+// 1's threshold is lower): a segment detected at most distal_explains_s after a more proximal
+// one that is still kContact turns that proximal segment into kAffected (event "affected").
+// Proximal-first multiple contacts further apart than that stay "all contact".
 
 #include <span>
 #include <string>
@@ -68,6 +73,9 @@ struct CollisionOptions {
   DetectorCombination combination = DetectorCombination::kSmd;
   double both_window_s = 0.5;   ///< kBoth: the second detector within this of the first [s]
   double order_tie_s = 0.016;   ///< detections closer than this count as simultaneous [s]
+  /// A detection this soon after a more proximal segment's explains that one (it becomes
+  /// kAffected) [s]; 0: detection order only.
+  double distal_explains_s = 0.6;
   bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
   int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
   bool is_valid(std::string* why) const;
