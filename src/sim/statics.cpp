@@ -556,6 +556,28 @@ inline void rod_rhs(const RodRhs& c, const Mat3& R, const Vec3& v, const Vec3& u
   dR.noalias() = R * hat(u);
 }
 
+// One classical RK4 step of length h of the rod state (p, R, v, u) and the path lengths of the
+// backbones present in the segment (accumulated into len, indexed by backbone).
+inline void rk4_step(const RodRhs& rhs, const StaticsSolver::SegmentLayout& sg, double h, Vec3& p,
+                     Mat3& R, Vec3& v, Vec3& u, double* len) {
+  double dl1[kMaxBackbones], dl2[kMaxBackbones], dl3[kMaxBackbones], dl4[kMaxBackbones];
+  Vec3 dp1, dv1, du1, dp2, dv2, du2, dp3, dv3, du3, dp4, dv4, du4;
+  Mat3 dR1, dR2, dR3, dR4;
+  rod_rhs(rhs, R, v, u, dp1, dR1, dv1, du1, dl1);
+  const double hh = 0.5 * h;
+  rod_rhs(rhs, R + hh * dR1, v + hh * dv1, u + hh * du1, dp2, dR2, dv2, du2, dl2);
+  rod_rhs(rhs, R + hh * dR2, v + hh * dv2, u + hh * du2, dp3, dR3, dv3, du3, dl3);
+  rod_rhs(rhs, R + h * dR3, v + h * dv3, u + h * du3, dp4, dR4, dv4, du4, dl4);
+  const double w = h / 6.0;
+  p += w * (dp1 + 2.0 * dp2 + 2.0 * dp3 + dp4);
+  R += w * (dR1 + 2.0 * dR2 + 2.0 * dR3 + dR4);
+  v += w * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4);
+  u += w * (du1 + 2.0 * du2 + 2.0 * du3 + du4);
+  for (int q = 0; q < sg.num_present; ++q) {
+    len[sg.present[static_cast<size_t>(q)]] += w * (dl1[q] + 2.0 * dl2[q] + 2.0 * dl3[q] + dl4[q]);
+  }
+}
+
 }  // namespace
 
 void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool record) {
@@ -673,24 +695,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
         // Integrate to the contact point, then apply its force as a jump in n.
         const double hstep = sk - s_local;
         if (hstep > 0.0) {
-          // One RK4 step of length hstep (variable step in this cell, §4.3).
-          double dl1[kMaxBackbones], dl2[kMaxBackbones], dl3[kMaxBackbones], dl4[kMaxBackbones];
-          Vec3 dp1, dv1, du1, dp2, dv2, du2, dp3, dv3, du3, dp4, dv4, du4;
-          Mat3 dR1, dR2, dR3, dR4;
-          rod_rhs(rhs, R, v, u, dp1, dR1, dv1, du1, dl1);
-          const double hh = 0.5 * hstep;
-          rod_rhs(rhs, R + hh * dR1, v + hh * dv1, u + hh * du1, dp2, dR2, dv2, du2, dl2);
-          rod_rhs(rhs, R + hh * dR2, v + hh * dv2, u + hh * du2, dp3, dR3, dv3, du3, dl3);
-          rod_rhs(rhs, R + hstep * dR3, v + hstep * dv3, u + hstep * du3, dp4, dR4, dv4, du4, dl4);
-          const double w = hstep / 6.0;
-          p += w * (dp1 + 2.0 * dp2 + 2.0 * dp3 + dp4);
-          R += w * (dR1 + 2.0 * dR2 + 2.0 * dR3 + dR4);
-          v += w * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4);
-          u += w * (du1 + 2.0 * du2 + 2.0 * du3 + du4);
-          for (int q = 0; q < sg.num_present; ++q) {
-            len_[static_cast<size_t>(sg.present[static_cast<size_t>(q)])] +=
-                w * (dl1[q] + 2.0 * dl2[q] + 2.0 * dl3[q] + dl4[q]);
-          }
+          rk4_step(rhs, sg, hstep, p, R, v, u, len_.data());  // variable step in this cell (§4.3)
           s_local = sk;
         }
         ContactEval& ce = ceval_[static_cast<size_t>(k)];
@@ -724,23 +729,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
       apply_contacts_until(s_end, s_local, false);
       const double hstep = s_end - s_local;
       if (hstep > 0.0) {
-        double dl1[kMaxBackbones], dl2[kMaxBackbones], dl3[kMaxBackbones], dl4[kMaxBackbones];
-        Vec3 dp1, dv1, du1, dp2, dv2, du2, dp3, dv3, du3, dp4, dv4, du4;
-        Mat3 dR1, dR2, dR3, dR4;
-        rod_rhs(rhs, R, v, u, dp1, dR1, dv1, du1, dl1);
-        const double hh = 0.5 * hstep;
-        rod_rhs(rhs, R + hh * dR1, v + hh * dv1, u + hh * du1, dp2, dR2, dv2, du2, dl2);
-        rod_rhs(rhs, R + hh * dR2, v + hh * dv2, u + hh * du2, dp3, dR3, dv3, du3, dl3);
-        rod_rhs(rhs, R + hstep * dR3, v + hstep * dv3, u + hstep * du3, dp4, dR4, dv4, du4, dl4);
-        const double w = hstep / 6.0;
-        p += w * (dp1 + 2.0 * dp2 + 2.0 * dp3 + dp4);
-        R += w * (dR1 + 2.0 * dR2 + 2.0 * dR3 + dR4);
-        v += w * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4);
-        u += w * (du1 + 2.0 * du2 + 2.0 * du3 + du4);
-        for (int q = 0; q < sg.num_present; ++q) {
-          len_[static_cast<size_t>(sg.present[static_cast<size_t>(q)])] +=
-              w * (dl1[q] + 2.0 * dl2[q] + 2.0 * dl3[q] + dl4[q]);
-        }
+        rk4_step(rhs, sg, hstep, p, R, v, u, len_.data());
       }
       s_local = s_end;
       record_node(j + 1);

@@ -204,12 +204,6 @@ class StaticsSolver {
     int num_term = 0;
     double mass_per_length = 0.0;
     double body_radius = 0.0;
-  /// Radius of the probe sphere centred at the chain tip [m] (probe1seg: 5 mm); 0: no probe.
-  /// The probe presses on soft obstacles by their force law (and on rigid ones by a penalty
-  /// spring of probe_rigid_stiffness); its force enters the tip balance as a wrench at the
-  /// last end disk.
-  double probe_radius = 0.0;
-  double probe_rigid_stiffness = 1e4;  ///< [N/m]
     int node_offset = 0;
   };
 
