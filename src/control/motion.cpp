@@ -41,6 +41,41 @@ std::uint32_t integrate_rates(const Eigen::Ref<const VecX>& psi, const Eigen::Re
   return status;
 }
 
+std::uint32_t integrate_rates(const Robot& robot, const Eigen::Ref<const VecX>& psi,
+                              const Eigen::Ref<const VecX>& psi_dot, const MatX& J_joint, double dt,
+                              const Eigen::Ref<const VecX>& lo, const Eigen::Ref<const VecX>& hi,
+                              const RateLimits& limits, VecX& psi_next) {
+  psi_next = psi;
+  if (!psi_dot.allFinite() || !std::isfinite(dt) || !(dt > 0.0)) return kRateRejected;
+  std::uint32_t status = kRateOk;
+  double scale = 1.0;
+  const double pmax = psi_dot.cwiseAbs().maxCoeff();
+  if (pmax > limits.psi_dot_max) scale = std::min(scale, limits.psi_dot_max / pmax);
+  for (Eigen::Index r = 0; r < J_joint.rows(); ++r) {
+    const double qd = std::abs(J_joint.row(r).dot(psi_dot));
+    if (qd > limits.q_dot_max) scale = std::min(scale, limits.q_dot_max / qd);
+  }
+  if (scale < 1.0) status |= kRateScaled;
+  for (Eigen::Index i = 0; i < psi.size(); ++i) psi_next[i] = psi[i] + dt * scale * psi_dot[i];  // III.42
+  for (int s : robot.segment_stages()) {
+    const int j = robot.stage(s).psi_offset;
+    // Crossing straight from the theta < theta_0 side (the sign of q(Psi) = r cos(.) (theta - theta_0)
+    // flips together with cos(delta + pi)).
+    if (hi[j] >= model::kTheta0 && psi_next[j] > model::kTheta0 && psi[j] <= model::kTheta0) {
+      psi_next[j] = 2.0 * model::kTheta0 - psi_next[j];
+      double d = psi_next[j + 1] + M_PI;
+      if (d > hi[j + 1]) d -= 2.0 * M_PI;
+      psi_next[j + 1] = d;
+    }
+  }
+  for (Eigen::Index i = 0; i < psi.size(); ++i) {
+    const double c = std::clamp(psi_next[i], lo[i], hi[i]);
+    if (c != psi_next[i]) status |= kRateClamped;
+    psi_next[i] = c;
+  }
+  return status;
+}
+
 bool ResectoscopeFixtureOptions::is_valid(const Robot& robot, std::string* why) const {
   try {
     const int s = robot.stage_index(segment);

@@ -1,1 +1,1 @@
-tendril_layer(math SOURCES so3.cpp trajectory.cpp DEPS Eigen3::Eigen)
+tendril_layer(math SOURCES so3.cpp trajectory.cpp signal.cpp DEPS Eigen3::Eigen)

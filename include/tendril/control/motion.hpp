@@ -33,6 +33,16 @@ std::uint32_t integrate_rates(const Eigen::Ref<const VecX>& psi, const Eigen::Re
                               const Eigen::Ref<const VecX>& hi, const RateLimits& limits,
                               VecX& psi_next);
 
+/// integrate_rates for a robot: the same, and a segment whose theta would pass its straight
+/// limit theta_max = theta_0 crosses straight instead of stopping there. (theta, delta) and
+/// (2 theta_0 - theta, delta + pi) are the same shape with the same joint values q (II.4), so
+/// theta is reflected and delta turned by pi; without this the resolved rates stall at
+/// straight whenever the task asks for bending on the other side. Allocation-free.
+std::uint32_t integrate_rates(const model::Robot& robot, const Eigen::Ref<const VecX>& psi,
+                              const Eigen::Ref<const VecX>& psi_dot, const MatX& J_joint, double dt,
+                              const Eigen::Ref<const VecX>& lo, const Eigen::Ref<const VecX>& hi,
+                              const RateLimits& limits, VecX& psi_next);
+
 /// Algorithm 3 for a segment retracting into an access tube (the resectoscope of `turbt`).
 struct ResectoscopeFixtureOptions {
   std::string segment = "seg1";        ///< the segment that enters the tube

@@ -35,8 +35,12 @@ struct RedundancyOptions {
   /// Damping near any other singularity (numerical filtering, as in [70]): with l the smallest
   /// pivot of the LDL^T factorisation of J W^-1 J^T (an estimate of its smallest eigenvalue),
   /// eps >= max_damping (1 - l / pivot_threshold)^2 once l < pivot_threshold.
+  /// max_damping is small on purpose: near an interior singularity the damped inverse passes
+  /// sigma^2 / (sigma^2 + eps) of the task along the weak direction, and a large eps stalls
+  /// Algorithm 2 just outside eps_p / eps_o (0.85 mm from [60, 0, 60, 90, 60] deg with 0.02);
+  /// the actuator speeds stay bounded by integrate_rates' uniform scaling either way.
   double pivot_threshold = 0.05;
-  double max_damping = 0.02;
+  double max_damping = 1e-4;
   /// Translational rows are divided by this length so the damped inverse mixes m and rad
   /// consistently (eps is then dimensionless).
   double length_scale = 0.05;
