@@ -68,6 +68,14 @@ struct Obstacle {
   Vec3 inclusion_point_T = Vec3::Zero();       ///< a point on the tube axis, block frame [m]
   Vec3 inclusion_axis_T = Vec3::UnitY();       ///< tube axis direction, block frame (unit)
   double inclusion_width = 0.004;              ///< [m]
+  /// Coulomb friction coefficient of body contacts (stick below mu times the normal force,
+  /// slip at it); 0: frictionless.
+  double mu = 0.0;
+  /// Scheduling state (set by the plant for obstacles that appear and disappear): an absent
+  /// obstacle has no gap (+infinity); `retract` [m] >= 0 is added to every gap (an appearing
+  /// obstacle is moved in from outside the body by ramping it to 0).
+  bool present = true;
+  double retract = 0.0;
 
   /// True for a soft obstacle (stiffness > 0).
   bool soft() const { return stiffness > 0.0; }
