@@ -243,7 +243,7 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
     }
   }
   base_unknowns_ = 6 + num_mech_ + static_cast<int>(coupled_.size());
-  const int nmax = base_unknowns_ + 2 * kMaxContacts;
+  const int nmax = base_unknowns_ + kContactUnknowns * kMaxContacts;
   x_ = VecX::Zero(nmax);
   r_ = VecX::Zero(nmax);
   r_try_ = VecX::Zero(nmax);
@@ -297,13 +297,14 @@ StaticsInput StaticsSolver::make_input() const {
   return in;
 }
 
-int StaticsSolver::num_unknowns() const { return base_unknowns_ + 2 * state_.num_contacts; }
+int StaticsSolver::num_unknowns() const { return base_unknowns_ + kContactUnknowns * state_.num_contacts; }
 
 void StaticsSolver::reset() {
   records_valid_ = false;
   state_.x.setZero();
   state_.num_contacts = 0;
   state_.contact_pin.fill(kNaN);
+  state_.contact_friction.fill(kContactFrictionless);
   state_.slide_prev.setZero();
   std::fill(state_.friction_mode.begin(), state_.friction_mode.end(), kFree);
   state_.bend_angle.setZero();
@@ -600,7 +601,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
   // Contact positions along the continuum part (clamped to the body).
   std::array<double, kMaxContacts> cs{};
   for (int k = 0; k < nc; ++k) {
-    cs[static_cast<size_t>(k)] = std::clamp(x[base_unknowns_ + 2 * k + 1] * ls, 0.0, total_length_);
+    cs[static_cast<size_t>(k)] = std::clamp(x[contact_slot(k) + 1] * ls, 0.0, total_length_);
   }
   int last_segment = static_cast<int>(segments_.size()) - 1;
   std::array<Vec3, kMaxBackbones> t_prev;
@@ -706,9 +707,16 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
         const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
         ce.gap = obstacle_gap(ob, p, sg.body_radius, ce.normal);
         if (!std::isfinite(ce.gap)) ce.gap = 1.0;
-        const double lambda = x[base_unknowns_ + 2 * k];
+        const int slot = contact_slot(k);
+        Vec3 F = ce.normal * x[slot];
+        if (state_.contact_friction[static_cast<size_t>(k)] != kContactFrictionless) {
+          // Tangential (friction) force in the basis fixed at the anchor.
+          const Vec3& nu = state_.contact_anchor_normal[static_cast<size_t>(k)];
+          const Vec3 e1 = nu.unitOrthogonal(), e2 = nu.cross(e1);
+          F += x[slot + 2] * e1 + x[slot + 3] * e2;
+        }
         n = sg.kse.cwiseProduct(v - Vec3::UnitZ());
-        n -= R.transpose() * (ce.normal * lambda);  // n+ = n- - R^T F
+        n -= R.transpose() * F;  // n+ = n- - R^T F
         v = sg.kse_inv.cwiseProduct(n) + Vec3::UnitZ();
         ++next;
       }
@@ -844,12 +852,33 @@ void StaticsSolver::assemble(const StaticsInput& in, const double* x, double* r)
   for (int k = 0; k < state_.num_contacts; ++k) {
     const ContactEval& ce = ceval_[static_cast<size_t>(k)];
     const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
-    const double lambda = x[base_unknowns_ + 2 * k];
-    double& r1 = r[base_unknowns_ + 2 * k];
-    double& r2 = r[base_unknowns_ + 2 * k + 1];
-    r1 = ob.soft() ? lambda - contact_force_law(ob, obstacle_stiffness(ob, ce.p), ce.gap) : ce.gap / ls;
+    const int slot = contact_slot(k);
+    const double lambda = x[slot];
+    double* rc = r + slot;
+    rc[0] = ob.soft() ? lambda - contact_force_law(ob, obstacle_stiffness(ob, ce.p), ce.gap) : ce.gap / ls;
     const double pin = state_.contact_pin[static_cast<size_t>(k)];
-    r2 = std::isnan(pin) ? ce.normal.dot(ce.t) : x[base_unknowns_ + 2 * k + 1] - pin;
+    const int fr = state_.contact_friction[static_cast<size_t>(k)];
+    const auto ks = static_cast<size_t>(k);
+    if (fr == kContactStick) {
+      // Stuck: the material point at the anchor's arc length stays at the anchor.
+      const Vec3& nu = state_.contact_anchor_normal[ks];
+      const Vec3 e1 = nu.unitOrthogonal(), e2 = nu.cross(e1);
+      const Vec3 d = ce.p - state_.contact_anchor[ks];
+      rc[1] = x[slot + 1] - state_.contact_anchor_s[ks];
+      rc[2] = e1.dot(d) / ls;
+      rc[3] = e2.dot(d) / ls;
+    } else {
+      rc[1] = std::isnan(pin) ? ce.normal.dot(ce.t) : x[slot + 1] - pin;
+      if (fr == kContactSlip) {
+        // Slipping: the friction force is mu lambda along the direction the stuck trial found.
+        const double mu_lambda = ob.mu * lambda;
+        rc[2] = x[slot + 2] - mu_lambda * state_.contact_slip_dir[ks].x();
+        rc[3] = x[slot + 3] - mu_lambda * state_.contact_slip_dir[ks].y();
+      } else {
+        rc[2] = x[slot + 2];
+        rc[3] = x[slot + 3];
+      }
+    }
   }
 }
 
@@ -885,8 +914,13 @@ void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
   assemble(in, x_.data(), r_base_.data());
   const int alg0 = 6 + num_mech_, alg1 = base_unknowns_;
   for (int j = 0; j < n; ++j) {
-    if (j >= alg0 && j < alg1) {
-      B.col(j).head(n).setZero();  // coupled actuator positions do not enter the integration
+    const bool frictionless_force =
+        j >= alg1 && (j - alg1) % kContactUnknowns >= 2 &&
+        state_.contact_friction[static_cast<size_t>((j - alg1) / kContactUnknowns)] == kContactFrictionless;
+    if ((j >= alg0 && j < alg1) || frictionless_force) {
+      // Coupled actuator positions and the unused friction forces of frictionless contacts
+      // do not enter the integration.
+      B.col(j).head(n).setZero();
       continue;
     }
     const double xj = x_[j];
@@ -1030,16 +1064,10 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
   // Drop contacts that pull (rigid: lambda < 0; soft: lambda < 0 means a positive gap); pin
   // contacts whose arc length left the body.
   for (int k = 0; k < state_.num_contacts;) {
-    const int slot = base_unknowns_ + 2 * k;
+    const int slot = contact_slot(k);
     const double lambda = state_.x[slot];
     if (lambda < -1e-9) {
-      for (int j = k; j + 1 < state_.num_contacts; ++j) {
-        state_.x[base_unknowns_ + 2 * j] = state_.x[base_unknowns_ + 2 * j + 2];
-        state_.x[base_unknowns_ + 2 * j + 1] = state_.x[base_unknowns_ + 2 * j + 3];
-        state_.contact_obstacle[static_cast<size_t>(j)] = state_.contact_obstacle[static_cast<size_t>(j + 1)];
-        state_.contact_pin[static_cast<size_t>(j)] = state_.contact_pin[static_cast<size_t>(j + 1)];
-      }
-      --state_.num_contacts;
+      drop_contact(k);
       changed = true;
       continue;
     }
@@ -1070,7 +1098,7 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
       bool near = false;
       for (int k = 0; k < state_.num_contacts; ++k) {
         if (state_.contact_obstacle[static_cast<size_t>(k)] != static_cast<int>(o)) continue;
-        const double sk = state_.x[base_unknowns_ + 2 * k + 1] * ls;
+        const double sk = state_.x[contact_slot(k) + 1] * ls;
         const double h = segments_[static_cast<size_t>(seg)].h;
         if (std::abs(sk - sj) < 3.0 * h) near = true;
       }
@@ -1082,12 +1110,54 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
       const int k = state_.num_contacts++;
       state_.contact_obstacle[static_cast<size_t>(k)] = static_cast<int>(o);
       state_.contact_pin[static_cast<size_t>(k)] = kNaN;
-      state_.x[base_unknowns_ + 2 * k] = 0.0;
-      state_.x[base_unknowns_ + 2 * k + 1] = result_.node_s[static_cast<size_t>(best_node)] / ls;
+      const int slot = contact_slot(k);
+      state_.x[slot] = 0.0;
+      state_.x[slot + 1] = result_.node_s[static_cast<size_t>(best_node)] / ls;
+      state_.x[slot + 2] = state_.x[slot + 3] = 0.0;
+      // A new contact is found without friction; its friction acts from the next solve on.
+      state_.contact_friction[static_cast<size_t>(k)] = kContactFrictionless;
       changed = true;
     }
   }
   if (changed) state_.jacobian_valid = false;
+  return changed;
+}
+
+void StaticsSolver::drop_contact(int k) {
+  for (int j = k; j + 1 < state_.num_contacts; ++j) {
+    const auto a = static_cast<size_t>(j), b = static_cast<size_t>(j + 1);
+    for (int i = 0; i < kContactUnknowns; ++i) state_.x[contact_slot(j) + i] = state_.x[contact_slot(j + 1) + i];
+    state_.contact_obstacle[a] = state_.contact_obstacle[b];
+    state_.contact_pin[a] = state_.contact_pin[b];
+    state_.contact_friction[a] = state_.contact_friction[b];
+    state_.contact_anchor[a] = state_.contact_anchor[b];
+    state_.contact_anchor_s[a] = state_.contact_anchor_s[b];
+    state_.contact_anchor_normal[a] = state_.contact_anchor_normal[b];
+    state_.contact_slip_dir[a] = state_.contact_slip_dir[b];
+  }
+  --state_.num_contacts;
+  state_.jacobian_valid = false;
+}
+
+// Coulomb at the contacts: a stuck contact whose tangential force exceeds mu lambda slips,
+// with the friction force mu lambda along the stuck trial's force (return mapping).
+bool StaticsSolver::contact_friction_pass(const StaticsInput& in) {
+  bool changed = false;
+  for (int k = 0; k < state_.num_contacts; ++k) {
+    const auto ks = static_cast<size_t>(k);
+    if (state_.contact_friction[ks] != kContactStick) continue;
+    const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[ks])];
+    const int slot = contact_slot(k);
+    const double lambda = std::max(0.0, state_.x[slot]);
+    const Vec2 f(state_.x[slot + 2], state_.x[slot + 3]);
+    const double ft = f.norm();
+    if (ft > ob.mu * lambda * (1.0 + 1e-9) + 1e-12) {
+      state_.contact_friction[ks] = kContactSlip;
+      state_.contact_slip_dir[ks] = f / ft;
+      state_.jacobian_valid = false;
+      changed = true;
+    }
+  }
   return changed;
 }
 
@@ -1143,7 +1213,8 @@ const StaticsResult& StaticsSolver::solve_with_active_sets(const StaticsInput& i
     // The nodes and lengths of the last evaluation (at the solution) feed the scans.
     const bool c = contact_pass(in);
     const bool f = friction_pass(in);
-    if (!c && !f) break;
+    const bool cf = in.obstacles && contact_friction_pass(in);
+    if (!c && !f && !cf) break;
     // Last round: solve once more with the final sets and accept that equilibrium.
     ok = round + 1 < options_.max_active_set_rounds ? false : run_newton(in);
   }
@@ -1221,9 +1292,34 @@ void StaticsSolver::finish(const StaticsInput& in) {
     c.stage = segments_[static_cast<size_t>(ce.segment)].stage;
     c.sigma = ce.s_local;
     c.p_W = ce.p;
-    c.force_W = ce.normal * state_.x[base_unknowns_ + 2 * k];
+    const int slot = contact_slot(k);
+    const auto ks = static_cast<size_t>(k);
+    c.normal_force = state_.x[slot];
+    c.friction = state_.contact_friction[ks];
+    if (c.friction != kContactFrictionless) {
+      const Vec3& nu = state_.contact_anchor_normal[ks];
+      const Vec3 e1 = nu.unitOrthogonal(), e2 = nu.cross(e1);
+      c.friction_W = state_.x[slot + 2] * e1 + state_.x[slot + 3] * e2;
+    }
+    c.force_W = ce.normal * c.normal_force + c.friction_W;
     c.gap = ce.gap;
     result_.contacts.push_back(c);
+    // Return mapping for the next solve: a stuck trial from where the contact is now.
+    const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(c.obstacle)];
+    if (ob.mu > 0.0) {
+      // The stuck rows replace the closest-point row: B must be rebuilt unless already stuck.
+      if (state_.contact_friction[ks] != kContactStick) state_.jacobian_valid = false;
+      state_.contact_friction[ks] = kContactStick;
+      state_.contact_anchor[ks] = ce.p;
+      state_.contact_anchor_s[ks] = state_.x[slot + 1];
+      state_.contact_anchor_normal[ks] = ce.normal;
+      const Vec3 e1 = ce.normal.unitOrthogonal(), e2 = ce.normal.cross(e1);
+      const Vec3 ft = c.friction_W - ce.normal * ce.normal.dot(c.friction_W);
+      state_.x[slot + 2] = e1.dot(ft);
+      state_.x[slot + 3] = e2.dot(ft);
+    } else {
+      state_.contact_friction[ks] = kContactFrictionless;
+    }
   }
   state_.initialized = true;
 }
@@ -1237,6 +1333,14 @@ const StaticsResult& StaticsSolver::solve(const StaticsInput& in) {
       state_.num_contacts = 0;  // the environment changed: find the contacts again
       state_.jacobian_valid = false;
       break;
+    }
+  }
+  for (int k = 0; k < state_.num_contacts;) {
+    // An obstacle that disappeared releases its contacts.
+    if (!(*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])].present) {
+      drop_contact(k);
+    } else {
+      ++k;
     }
   }
   result_.iterations = result_.evaluations = result_.jacobians = 0;

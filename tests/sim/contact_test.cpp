@@ -1,4 +1,5 @@
-// Body contact (§4.4 item 6): a rigid sphere met by segment 2 of bajo3seg while it bends.
+// Body contact (§4.4 item 6): a rigid sphere met by segment 2 of bajo3seg while it bends;
+// Coulomb stick and slip at a contact pushed tangentially.
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 #include "tendril/kinematics/segment.hpp"
 #include "tendril/model/loader.hpp"
 #include "tendril/sim/statics.hpp"
+#include "test_robots.hpp"
 
 namespace tendril::sim {
 namespace {
@@ -104,6 +106,90 @@ TEST(PlantContact, SphereOnSegmentTwoFoundAtTheRightArcLengthWithoutPenetration)
   // Stiff backbones: the part proximal to the contact stays where it was at contact.
   EXPECT_LT(s.proximal_motion, 0.02 * s.first_sigma);
   RecordProperty("proximal_motion_m", std::to_string(s.proximal_motion));
+}
+
+// A straight one-segment robot with free (zero-force) backbones pressed sideways into a rigid
+// sphere at mid-length, then pushed at the tip along the sphere's surface (y). Stuck, the
+// contact point holds and the friction force grows with the push; it slips once that force
+// would exceed mu times the normal force, and then carries exactly mu lambda.
+struct FrictionCase {
+  model::Robot robot = testing::one_segment_robot();
+  std::vector<Obstacle> obstacles = std::vector<Obstacle>(1);
+  StaticsSolver solver{robot, StaticsOptions{}};
+  StaticsInput in = solver.make_input();
+  StaticsState pressed;  // equilibrium in contact, no tangential push
+  Vec3 p0 = Vec3::Zero();
+
+  explicit FrictionCase(double mu) {
+    const model::SegmentParams& sp = robot.stage(0).segment;
+    const double rho = sp.pitch_radius + sp.secondary.od;
+    obstacles[0].kind = ObstacleKind::kSphere;
+    obstacles[0].radius = 0.005;
+    obstacles[0].center = Vec3(rho + 0.005 - 0.0003, 0.0, 0.5 * sp.length);  // 0.3 mm in
+    obstacles[0].mu = mu;
+    for (auto& m : in.mode) m = ActuatorMode::kForce;
+    in.obstacles = &obstacles;
+    solver.solve_cold(in);
+    solver.solve(in);  // the contact found without friction is now stuck at its anchor
+    pressed = solver.state();
+    p0 = solver.result().contacts.at(0).p_W;
+  }
+  const StaticsResult& push(double fy) {
+    solver.set_state(pressed);
+    in.tip_wrench_W[1] = fy;
+    return solver.solve(in);
+  }
+};
+
+TEST(PlantContact, TangentiallyPushedContactSticksBelowMuTimesNormalForceAndSlipsAbove) {
+  const double mu = 0.3;
+  FrictionCase c(mu);
+  const StaticsResult& r0 = c.solver.result();
+  ASSERT_TRUE(r0.converged);
+  ASSERT_EQ(r0.contacts.size(), 1u);
+  EXPECT_EQ(r0.contacts[0].friction, kContactStick);
+  const double lambda0 = r0.contacts[0].normal_force;
+  EXPECT_GT(lambda0, 0.01);
+  EXPECT_LT(r0.contacts[0].friction_W.norm(), 1e-9);
+
+  // Stuck: the contact point stays, the friction force grows linearly with the push.
+  const double probe = 0.1 * mu * lambda0;
+  const StaticsResult& r1 = c.push(probe);
+  ASSERT_TRUE(r1.converged);
+  ASSERT_EQ(r1.contacts.size(), 1u);
+  EXPECT_EQ(r1.contacts[0].friction, kContactStick);
+  EXPECT_LT((r1.contacts[0].p_W - c.p0).norm(), 1e-9);
+  const double ratio = r1.contacts[0].friction_W.norm() / probe;  // friction per unit push
+  EXPECT_GT(ratio, 0.5);
+  EXPECT_LT(r1.contacts[0].friction_W.y(), 0.0);  // opposes the push
+  // The push at which the stuck force reaches mu lambda.
+  const double f_slip = mu * r1.contacts[0].normal_force / ratio;
+
+  const StaticsResult& below = c.push(0.9 * f_slip);
+  ASSERT_TRUE(below.converged);
+  ASSERT_EQ(below.contacts.size(), 1u);
+  EXPECT_EQ(below.contacts[0].friction, kContactStick);
+  EXPECT_LE(below.contacts[0].friction_W.norm(), mu * below.contacts[0].normal_force);
+  EXPECT_LT((below.contacts[0].p_W - c.p0).norm(), 1e-9);
+
+  const StaticsResult& above = c.push(1.1 * f_slip);
+  ASSERT_TRUE(above.converged);
+  ASSERT_EQ(above.contacts.size(), 1u);
+  EXPECT_EQ(above.contacts[0].friction, kContactSlip);
+  EXPECT_NEAR(above.contacts[0].friction_W.norm(), mu * above.contacts[0].normal_force,
+              1e-9 + 1e-9 * above.contacts[0].normal_force);
+  EXPECT_GT(above.contacts[0].p_W.y() - c.p0.y(), 1e-6);  // slid along the push
+  EXPECT_LE(above.residual, 1e-9);
+}
+
+TEST(PlantContact, FrictionlessContactSlidesUnderAnyTangentialPush) {
+  FrictionCase c(0.0);
+  const StaticsResult& r = c.push(0.002);
+  ASSERT_TRUE(r.converged);
+  ASSERT_EQ(r.contacts.size(), 1u);
+  EXPECT_EQ(r.contacts[0].friction, kContactFrictionless);
+  EXPECT_LT(r.contacts[0].friction_W.norm(), 1e-12);
+  EXPECT_GT(r.contacts[0].p_W.y() - c.p0.y(), 1e-6);
 }
 
 }  // namespace

@@ -37,6 +37,13 @@ namespace tendril::sim {
 /// Maximum numbers the solver preallocates for (fixed-size buffers, no allocation per solve).
 inline constexpr int kMaxBackbones = 32;
 inline constexpr int kMaxContacts = 8;
+/// Scaled unknowns per contact: normal force lambda [N], arc length s [mm], and the two
+/// tangential (friction) force components [N] in a basis normal to the obstacle normal.
+inline constexpr int kContactUnknowns = 4;
+/// Friction state of a contact (Obstacle::mu > 0: Coulomb with stick and slip).
+inline constexpr int kContactFrictionless = 0;  ///< no friction (mu = 0, or found this solve)
+inline constexpr int kContactStick = 1;         ///< the body point is held at the anchor
+inline constexpr int kContactSlip = 2;          ///< sliding: |friction| = mu lambda
 
 enum class ActuatorMode {
   kPosition,  ///< the actuator holds a position q (through its line)
@@ -96,7 +103,10 @@ struct ContactResult {
   int stage = -1;         ///< segment stage index
   double sigma = 0.0;     ///< arc length within the segment [m]
   Vec3 p_W = Vec3::Zero();      ///< centreline point [m]
-  Vec3 force_W = Vec3::Zero();  ///< force of the obstacle on the body [N]
+  Vec3 force_W = Vec3::Zero();  ///< force of the obstacle on the body [N] (normal + friction)
+  double normal_force = 0.0;    ///< lambda >= 0 [N], along the obstacle normal
+  Vec3 friction_W = Vec3::Zero();  ///< tangential (friction) part of force_W [N]
+  int friction = kContactFrictionless;  ///< kContactFrictionless, kContactStick or kContactSlip
   double gap = 0.0;       ///< signed gap at the solution [m]
 };
 
@@ -133,6 +143,14 @@ struct StaticsState {
   std::array<int, kMaxContacts> contact_obstacle{};
   /// Scaled arc length a contact is held at when it reached an end of the body; NaN: free.
   std::array<double, kMaxContacts> contact_pin{};
+  /// Contact friction (obstacles with mu > 0), a return mapping per solve: each solve starts
+  /// stuck at the anchor (the contact point of the last solution, its arc length and obstacle
+  /// normal) and slips along the stuck trial's force direction if that exceeds mu lambda.
+  std::array<int, kMaxContacts> contact_friction{};
+  std::array<Vec3, kMaxContacts> contact_anchor{};
+  std::array<double, kMaxContacts> contact_anchor_s{};  ///< scaled [mm]
+  std::array<Vec3, kMaxContacts> contact_anchor_normal{};
+  std::array<Vec2, kMaxContacts> contact_slip_dir{};   ///< unit, in the tangent basis
   VecX slide_prev;              ///< robot-side displacement y per mechanical backbone [m]
   std::vector<int> friction_mode;  ///< per mechanical backbone: 0 stuck, -1 retract, +1 extend
   VecX bend_angle;              ///< accumulated bend of each backbone in the robot [rad]
@@ -227,6 +245,9 @@ class StaticsSolver {
   void refresh_jacobian(const StaticsInput& input);
   void explicit_jacobian(const StaticsInput& input, double* x);
   bool contact_pass(const StaticsInput& input);
+  bool contact_friction_pass(const StaticsInput& input);
+  void drop_contact(int k);
+  int contact_slot(int k) const { return base_unknowns_ + kContactUnknowns * k; }
   bool friction_pass(const StaticsInput& input);
   void finish(const StaticsInput& input);
   const StaticsResult& solve_with_active_sets(const StaticsInput& input);
