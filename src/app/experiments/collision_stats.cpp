@@ -1,0 +1,238 @@
+// collision-stats: Monte-Carlo statistics of the SMD collision detector on the plant
+// (issue 7): free-motion trials (false alarms), single-contact trials per segment with random
+// obstacle placement (detection rate, latency, contact location) and proximal-first dual
+// contacts (discrimination by detection order).
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "experiments/collision_common.hpp"
+#include "experiments/experiments.hpp"
+#include "tendril/model/loader.hpp"
+
+namespace tendril::app::experiments {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const char* role_name(sensing::SegmentRole r) {
+  switch (r) {
+    case sensing::SegmentRole::kFree: return "free";
+    case sensing::SegmentRole::kContact: return "contact";
+    case sensing::SegmentRole::kAffected: return "affected";
+  }
+  return "?";
+}
+
+std::string detections_text(const model::Robot& robot, const CollisionTrialOutcome& o) {
+  std::string s;
+  for (size_t k = 0; k < o.segments.size(); ++k) {
+    const sensing::SegmentCollision& d = o.segments[k].detection;
+    if (!d.collision) continue;
+    if (!s.empty()) s += ' ';
+    s += robot.stage(robot.segment_stages()[k]).name + ":" + role_name(d.role);
+  }
+  return s.empty() ? "none" : s;
+}
+
+// Detected after the segment's first contact.
+bool detected_after_contact(const CollisionTrialOutcome::Segment& s) {
+  return s.touched && s.detection.collision && s.detection.time >= s.contact_time;
+}
+
+}  // namespace
+
+ExperimentResult run_collision_stats(const ExperimentOptions& options) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const sim::TrackerOptions tracker = tracker_from_overrides(options);
+  const int nseg = static_cast<int>(robot.segment_stages().size());
+  const int n = options.trials;
+  ExperimentResult res;
+  res.robot = robot.name();
+  auto seg_name = [&](int k) { return robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name; };
+  auto progress = [&](const char* what, int i) {
+    if (!options.quiet) std::fprintf(stderr, "\rcollision-stats: %s trial %d/%d   ", what, i + 1, n);
+  };
+  auto new_spec = [&](std::mt19937_64& rng) {
+    CollisionTrialSpec spec;
+    spec.tracker = tracker;
+    spec.tracker.installation_seed = rng();
+    spec.seed = rng();
+    return spec;
+  };
+
+  // Free motion: the whole perturbed Ch. IV trajectory, no obstacle.
+  int false_positives = 0;
+  double max_ratio = 0.0;
+  for (int i = 0; i < n; ++i) {
+    progress("free-motion", i);
+    std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>(i)));
+    CollisionTrialSpec spec = new_spec(rng);
+    perturbed_chapter4(rng, 8.0 * 3.14159265358979323846 / 180.0, spec.psi_from, spec.psi_to);
+    spec.t_begin = 0.0;
+    spec.t_end = spec.duration + 0.5;
+    const CollisionTrialOutcome o = run_collision_trial(robot, spec);
+    bool fp = false;
+    double ratio = 0.0;
+    for (const auto& s : o.segments) {
+      fp = fp || s.detection.collision;
+      ratio = std::max(ratio, s.max_ratio);
+    }
+    false_positives += fp;
+    max_ratio = std::max(max_ratio, ratio);
+    res.rows.push_back(ExperimentRow()
+                           .add("kind", "free")
+                           .add("trial", static_cast<double>(i))
+                           .add("detections", detections_text(robot, o))
+                           .add("max_mu_over_epsilon", ratio));
+  }
+  res.metrics["false_positive_rate"] = n > 0 ? static_cast<double>(false_positives) / n : kNaN;
+  res.metrics["free.max_mu_over_epsilon"] = max_ratio;
+
+  // Single contacts on each segment.
+  std::vector<double> latencies, latencies_any;
+  int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
+  for (int k = 0; k < nseg; ++k) {
+    const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
+    int touched = 0, detected = 0, located = 0, within1 = 0;
+    std::vector<double> sigma_err;
+    for (int i = 0; i < n; ++i) {
+      progress(seg_name(k).c_str(), i);
+      std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>((k + 1) * 1000003 + i)));
+      CollisionTrialSpec spec = new_spec(rng);
+      const double t_c = place_single_contact(robot, rng, k, -1.0, 1.5, 3.5, spec);
+      const CollisionTrialOutcome o = run_collision_trial(robot, spec);
+      const CollisionTrialOutcome::Segment& s = o.segments[static_cast<size_t>(k)];
+      ExperimentRow row;
+      row.add("kind", seg_name(k)).add("trial", static_cast<double>(i)).add("planned_time_s", t_c);
+      row.add("first_touched", o.first_touched >= 0 ? seg_name(o.first_touched) : std::string("none"));
+      for (int j = 0; j < nseg; ++j) {
+        const auto& sj = o.segments[static_cast<size_t>(j)];
+        if (sj.detection.collision && (!sj.touched || sj.detection.time < sj.contact_time) &&
+            (o.first_touched < 0 || sj.detection.time < o.first_contact_time)) {
+          ++pre_contact_alarms;
+        }
+      }
+      row.add("detections", detections_text(robot, o));
+      // Counted only when the planned segment is the one the plant touched first.
+      if (!s.touched || o.first_touched != k) {
+        res.rows.push_back(row.add("valid", 0.0));
+        continue;
+      }
+      ++touched;
+      row.add("valid", 1.0).add("contact_time_s", s.contact_time).add("sigma_true_mm", s.contact_sigma * 1e3);
+      const bool det = detected_after_contact(s);
+      detected += det;
+      row.add("detected", det ? 1.0 : 0.0);
+      if (det) {
+        latencies.push_back(s.detection.time - s.contact_time);
+        row.add("latency_s", s.detection.time - s.contact_time);
+      }
+      double first_det = std::numeric_limits<double>::infinity();
+      for (const auto& sj : o.segments) {
+        if (sj.detection.collision && sj.detection.time >= o.first_contact_time) {
+          first_det = std::min(first_det, sj.detection.time);
+        }
+      }
+      if (std::isfinite(first_det)) latencies_any.push_back(first_det - o.first_contact_time);
+      const sensing::ContactEstimate& e = s.detection.estimate;
+      if (det && s.detection.located && e.valid) {
+        ++located;
+        const int disk_true = static_cast<int>(std::lround(s.contact_sigma / (L / (e.num_disks - 1))));
+        within1 += std::abs(e.disk - disk_true) <= 1;
+        sigma_err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
+        row.add("disk_true", static_cast<double>(disk_true))
+            .add("disk_est", static_cast<double>(e.disk))
+            .add("sigma_est_mm", e.sigma * 1e3)
+            .add("sigma_std_mm", e.sigma_std * 1e3);
+      }
+      if (k > 0) {
+        // A single contact on a distal segment: it alone reads "contact".
+        bool ok = s.detection.collision && s.detection.role == sensing::SegmentRole::kContact;
+        for (int j = 0; j < nseg; ++j) {
+          if (j != k && o.segments[static_cast<size_t>(j)].detection.role == sensing::SegmentRole::kContact) ok = false;
+        }
+        ++disc_single;
+        disc_single_ok += ok;
+        row.add("discrimination_ok", ok ? 1.0 : 0.0);
+      }
+      res.rows.push_back(row);
+    }
+    const std::string nm = seg_name(k);
+    res.metrics["trials_valid." + nm] = touched;
+    res.metrics["detection_rate." + nm] = touched > 0 ? static_cast<double>(detected) / touched : kNaN;
+    res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
+    res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
+    res.metrics["sigma_error_frac.median." + nm] = quantile(sigma_err, 0.5);
+  }
+  res.metrics["latency_s.median"] = quantile(latencies, 0.5);
+  res.metrics["latency_s.p95"] = quantile(latencies, 0.95);
+  res.metrics["latency_s.max"] = quantile(latencies, 1.0);
+  res.metrics["latency_any_s.median"] = quantile(latencies_any, 0.5);
+  res.metrics["pre_contact_alarms"] = pre_contact_alarms;
+
+  // Proximal-first dual contacts: segment a touched first, a more distal b 1.2-1.6 s later.
+  int disc_dual = 0, disc_dual_ok = 0;
+  for (int i = 0; i < n && nseg >= 2; ++i) {
+    progress("dual", i);
+    std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>(99 * 1000003 + i)));
+    const int pair = i % 3;
+    const int a = nseg >= 3 ? (pair == 2 ? 1 : 0) : 0;
+    const int b = nseg >= 3 ? (pair == 0 ? 1 : 2) : 1;
+    CollisionTrialSpec spec = new_spec(rng);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const double t1 = place_single_contact(robot, rng, a, -1.0, 1.2, 1.8, spec);
+    const double t2 = t1 + 1.2 + 0.4 * u(rng);
+    const double Lb = robot.stage(robot.segment_stages()[static_cast<size_t>(b)]).segment.length;
+    ExperimentRow row;
+    row.add("kind", "dual").add("trial", static_cast<double>(i)).add("segments", seg_name(a) + "+" + seg_name(b));
+    if (!add_contact(robot, rng, b, Lb * (3.0 + 4.0 * u(rng)) / 7.0, t2, spec)) {
+      res.rows.push_back(row.add("valid", 0.0));
+      continue;
+    }
+    spec.t_end = t2 + 1.0;
+    const CollisionTrialOutcome o = run_collision_trial(robot, spec);
+    const auto& sa = o.segments[static_cast<size_t>(a)];
+    const auto& sb = o.segments[static_cast<size_t>(b)];
+    row.add("detections", detections_text(robot, o));
+    if (!sa.touched || !sb.touched || o.first_touched != a) {
+      res.rows.push_back(row.add("valid", 0.0));
+      continue;
+    }
+    const bool ok = sa.detection.role == sensing::SegmentRole::kContact &&
+                    sb.detection.role == sensing::SegmentRole::kContact;
+    ++disc_dual;
+    disc_dual_ok += ok;
+    res.rows.push_back(row.add("valid", 1.0)
+                           .add("contact_gap_s", sb.contact_time - sa.contact_time)
+                           .add("discrimination_ok", ok ? 1.0 : 0.0));
+  }
+  if (!options.quiet) std::fprintf(stderr, "\n");
+  const int disc = disc_single + disc_dual;
+  res.metrics["dual_discrimination_rate"] =
+      disc > 0 ? static_cast<double>(disc_single_ok + disc_dual_ok) / disc : kNaN;
+  res.metrics["dual_discrimination_rate.single_distal"] =
+      disc_single > 0 ? static_cast<double>(disc_single_ok) / disc_single : kNaN;
+  res.metrics["dual_discrimination_rate.proximal_first"] =
+      disc_dual > 0 ? static_cast<double>(disc_dual_ok) / disc_dual : kNaN;
+  res.metrics["trials_valid.dual"] = disc_dual;
+
+  add_check(res, "false_positive_rate", "<=", 0.0);
+  for (int k = 0; k < nseg; ++k) {
+    add_check(res, "detection_rate." + seg_name(k), ">=", k < 2 ? 1.0 : 0.95);
+  }
+  add_check(res, "latency_s.median", "<=", 0.6);
+  add_check(res, "dual_discrimination_rate", ">=", 0.9);
+  res.notes.push_back("bajo3seg on the plant, joint control with compensation, Ch. IV trajectory with both end points "
+                      "moved by up to 8 deg; tracker installation and noise drawn per trial; rigid rods "
+                      "(radius 2-5 mm) across in the path of a random point from disk 2 to the end disk");
+  res.notes.push_back("detection rate, latency and location count the trials whose first plant contact was on the "
+                      "planned segment (trials_valid.*)");
+  return res;
+}
+
+}  // namespace tendril::app::experiments

@@ -1,0 +1,102 @@
+// contact-estimation: the analogue of Tables IV.1-IV.3 on the plant. For each segment and
+// contact disk, N trials with a rigid sphere in the path of that disk; per trial the mean SMD
+// of every guessed disk d0 ... dN (Algorithm 5), the estimated disk and the continuous sigma.
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "experiments/collision_common.hpp"
+#include "experiments/experiments.hpp"
+#include "tendril/model/loader.hpp"
+
+namespace tendril::app::experiments {
+
+namespace {
+
+// "d<j>" (appended, not operator+: GCC 12 reports a false -Wrestrict for "d" + to_string).
+std::string disk_name(int j) {
+  std::string s = "d";
+  s += std::to_string(j);
+  return s;
+}
+
+}  // namespace
+
+ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const sim::TrackerOptions tracker = tracker_from_overrides(options);
+  const int nseg = static_cast<int>(robot.segment_stages().size());
+  const int n = options.trials;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  ExperimentResult res;
+  res.robot = robot.name();
+  const int first_disk = 2, last_disk = 6;
+  for (int k = 0; k < nseg; ++k) {
+    const model::Stage& st = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]);
+    const double L = st.segment.length;
+    const int intervals = st.segment.disks - 1;
+    int total = 0, exact = 0, within1 = 0;
+    std::vector<double> err;
+    for (int d = first_disk; d <= std::min(last_disk, intervals); ++d) {
+      for (int i = 0; i < n; ++i) {
+        if (!options.quiet) {
+          std::fprintf(stderr, "\rcontact-estimation: %s d%d trial %d/%d   ", st.name.c_str(), d, i + 1, n);
+        }
+        const auto index = static_cast<std::uint64_t>((k * 100 + d) * 100003 + i);
+        std::mt19937_64 rng(derive_seed(options.seed, index));
+        CollisionTrialSpec spec;
+        spec.tracker = tracker;
+        spec.tracker.installation_seed = rng();
+        spec.seed = rng();
+        const double sigma = L * d / intervals;
+        place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec);
+        const CollisionTrialOutcome o = run_collision_trial(robot, spec);
+        const CollisionTrialOutcome::Segment& s = o.segments[static_cast<size_t>(k)];
+        ExperimentRow row;
+        row.add("segment", st.name).add("disk", disk_name(d)).add("trial", static_cast<double>(i + 1));
+        const sensing::ContactEstimate& e = s.detection.estimate;
+        const bool ok = s.touched && o.first_touched == k && s.detection.collision &&
+                        s.detection.time >= s.contact_time && s.detection.located && e.valid;
+        row.add("sigma_true_mm", s.touched ? s.contact_sigma * 1e3 : kNaN);
+        for (int j = 0; j <= intervals; ++j) {
+          row.add(disk_name(j), ok ? e.mean_smd[static_cast<size_t>(j)] * 1e3 : kNaN);
+        }
+        ++total;
+        if (ok) {
+          const int disk_true = static_cast<int>(std::lround(s.contact_sigma / (L / intervals)));
+          exact += e.disk == disk_true;
+          within1 += std::abs(e.disk - disk_true) <= 1;
+          err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
+          row.add("estimate", disk_name(e.disk))
+              .add("sigma_est_mm", e.sigma * 1e3)
+              .add("sigma_std_mm", e.sigma_std * 1e3)
+              .add("disk_error", static_cast<double>(e.disk - disk_true));
+        } else {
+          row.add("estimate", s.detection.collision ? "not located" : "not detected");
+        }
+        res.rows.push_back(row);
+      }
+    }
+    res.metrics["trials." + st.name] = total;
+    res.metrics["disk_exact." + st.name] = total > 0 ? static_cast<double>(exact) / total : kNaN;
+    res.metrics["disk_within_1." + st.name] = total > 0 ? static_cast<double>(within1) / total : kNaN;
+    res.metrics["sigma_error_frac.median." + st.name] = quantile(err, 0.5);
+    res.metrics["sigma_error_frac.p90." + st.name] = quantile(err, 0.9);
+    res.metrics["located_rate." + st.name] = total > 0 ? static_cast<double>(err.size()) / total : kNaN;
+  }
+  if (!options.quiet) std::fprintf(stderr, "\n");
+  for (int k = 0; k < std::min(nseg, 2); ++k) {
+    const std::string nm = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name;
+    add_check(res, "disk_within_1." + nm, ">=", 0.9);
+    add_check(res, "sigma_error_frac.median." + nm, "<=", 0.1);
+  }
+  res.notes.push_back("mean SMD per guessed disk d0 ... d7 in mm (columns d0 ... d7), as Tables IV.1-IV.3; the "
+                      "true disk is the one nearest the plant's first contact; a trial that is not detected "
+                      "or not located counts as a miss");
+  return res;
+}
+
+}  // namespace tendril::app::experiments

@@ -1,0 +1,136 @@
+// The collision experiments' trials on the plant (sim::Plant with the sensing layer's detector)
+// and small fixed-seed runs of collision-stats and contact-estimation.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "experiments/collision_common.hpp"
+#include "tendril/app/experiment.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/model/loader.hpp"
+
+namespace tendril::app {
+namespace {
+
+const model::Robot& bajo3seg() {
+  static const model::Robot robot = model::builtin_robot("bajo3seg");
+  return robot;
+}
+
+double metric(const ExperimentResult& r, const std::string& name) {
+  const auto it = r.metrics.find(name);
+  EXPECT_NE(it, r.metrics.end()) << name;
+  return it == r.metrics.end() ? std::nan("") : it->second;
+}
+
+TEST(CollisionTrialOnThePlant, RodMeetsThePlannedDiskAtThePlannedTime) {
+  std::mt19937_64 rng(11);
+  experiments::CollisionTrialSpec spec;
+  const double L = bajo3seg().stage(bajo3seg().segment_stages()[1]).segment.length;
+  const double t_c = experiments::place_single_contact(bajo3seg(), rng, 1, 4.0 * L / 7.0, 2.0, 3.0, spec);
+  ASSERT_EQ(spec.obstacles.size(), 1u);
+  // Along the model's motion the body clears the rod until t_c and passes into it after.
+  EXPECT_GT(experiments::min_body_gap(bajo3seg(), spec, spec.t_begin, t_c - 0.05, -1, 0.0, -1.0), 0.0);
+  EXPECT_LT(experiments::min_body_gap(bajo3seg(), spec, t_c + 0.05, t_c + 0.1, -1, 0.0, -1.0), 0.0);
+  EXPECT_NEAR(experiments::min_body_gap(bajo3seg(), spec, t_c, t_c, -1, 0.0, -1.0), 0.0, 2e-4);
+}
+
+TEST(CollisionTrialOnThePlant, FreeMotionRaisesNoAlarmWithTheDefaultTracker) {
+  std::mt19937_64 rng(5);
+  experiments::CollisionTrialSpec spec;
+  experiments::perturbed_chapter4(rng, 0.14, spec.psi_from, spec.psi_to);
+  spec.tracker.installation_seed = rng();
+  spec.seed = rng();
+  spec.t_end = spec.duration + 0.5;
+  const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
+  EXPECT_EQ(o.first_touched, -1);
+  EXPECT_EQ(o.plant_failures, 0);
+  for (size_t k = 0; k < o.segments.size(); ++k) {
+    EXPECT_FALSE(o.segments[k].detection.collision) << "segment " << k + 1;
+    EXPECT_GT(o.segments[k].max_ratio, 0.1);  // the detector ran
+    EXPECT_LT(o.segments[k].max_ratio, 1.0);
+  }
+}
+
+TEST(CollisionTrialOnThePlant, ContactOnSegmentOneIsDetectedWithinAFractionOfASecondAndLocated) {
+  std::mt19937_64 rng(21);
+  experiments::CollisionTrialSpec spec;
+  spec.tracker.installation_seed = rng();
+  spec.seed = rng();
+  const double L = bajo3seg().stage(bajo3seg().segment_stages()[0]).segment.length;
+  experiments::place_single_contact(bajo3seg(), rng, 0, 4.0 * L / 7.0, 2.2, 2.8, spec);
+  const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
+  ASSERT_EQ(o.first_touched, 0);
+  const auto& s = o.segments[0];
+  ASSERT_TRUE(s.detection.collision);
+  EXPECT_GT(s.detection.time, s.contact_time);
+  EXPECT_LT(s.detection.time - s.contact_time, 0.6);
+  EXPECT_EQ(s.detection.role, sensing::SegmentRole::kContact);
+  ASSERT_TRUE(s.detection.estimate.valid);
+  const int disk_true = static_cast<int>(std::lround(s.contact_sigma / (L / 7.0)));
+  EXPECT_LE(std::abs(s.detection.estimate.disk - disk_true), 1);
+  for (size_t k = 1; k < o.segments.size(); ++k) EXPECT_FALSE(o.segments[k].detection.collision);
+}
+
+TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
+  ExperimentOptions o;
+  o.trials = 2;
+  o.seed = 3;
+  o.quiet = true;
+  o.write_files = false;
+  const ExperimentResult r = run_experiment("collision-stats", o);
+  EXPECT_EQ(metric(r, "false_positive_rate"), 0.0);
+  EXPECT_LE(metric(r, "latency_s.median"), 0.6);
+  for (const char* seg : {"seg1", "seg2", "seg3"}) {
+    const std::string s = seg;
+    EXPECT_TRUE(r.metrics.count("detection_rate." + s)) << s;
+    EXPECT_TRUE(r.metrics.count("disk_within_1." + s)) << s;
+    EXPECT_TRUE(r.metrics.count("sigma_error_frac.median." + s)) << s;
+  }
+  EXPECT_TRUE(r.metrics.count("latency_s.p95"));
+  EXPECT_TRUE(r.metrics.count("dual_discrimination_rate"));
+  EXPECT_EQ(metric(r, "pre_contact_alarms"), 0.0);
+  EXPECT_EQ(r.rows.size(), 2u * 5u);
+}
+
+TEST(CollisionStatsExperiment, RejectsOverridesOtherThanTheTracker) {
+  ExperimentOptions o;
+  o.trials = 1;
+  o.quiet = true;
+  o.write_files = false;
+  o.overrides = {"controller.type=csc"};
+  try {
+    run_experiment("collision-stats", o);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.type=csc"), std::string::npos) << e.what();
+  }
+  o.overrides = {"plant.tracker.jitter_position_rms=-1"};
+  EXPECT_THROW(run_experiment("collision-stats", o), InputError);
+}
+
+TEST(ContactEstimationExperiment, OneTrialPerDiskGivesTheTableOfMeanSmdPerGuessedDisk) {
+  ExperimentOptions o;
+  o.trials = 1;
+  o.seed = 2;
+  o.quiet = true;
+  o.write_files = false;
+  const ExperimentResult r = run_experiment("contact-estimation", o);
+  ASSERT_EQ(r.rows.size(), 15u);  // 3 segments x disks d2 ... d6
+  int located = 0;
+  for (const ExperimentRow& row : r.rows) {
+    bool has_d7 = false;
+    for (const auto& [col, v] : row.cells) {
+      has_d7 = has_d7 || col == "d7";
+      if (col == "sigma_est_mm") ++located;
+    }
+    EXPECT_TRUE(has_d7);
+  }
+  EXPECT_GE(located, 8);
+  EXPECT_GE(metric(r, "disk_within_1.seg1"), 0.8);
+}
+
+}  // namespace
+}  // namespace tendril::app
