@@ -302,13 +302,27 @@ Vec3 sphere_contact_force(const std::vector<Obstacle>& obstacles, const Vec3& p_
                           double rigid_stiffness, double* min_gap) {
   Vec3 F = Vec3::Zero();
   double g_min = kInf;
+  auto add = [&](const Obstacle& o, double g, const Vec3& n) {
+    if (!(g < 0.0)) return;
+    const double f = o.soft() ? contact_force_law(o, obstacle_stiffness(o, p_W), g) : -rigid_stiffness * g;
+    F += f * n;
+  };
   for (const Obstacle& o : obstacles) {
     Vec3 n;
     const double g = obstacle_gap(o, p_W, radius, n);
     g_min = std::min(g_min, g);
-    if (!(g < 0.0)) continue;
-    const double f = o.soft() ? contact_force_law(o, obstacle_stiffness(o, p_W), g) : -rigid_stiffness * g;
-    F += f * n;
+    if (o.kind == ObstacleKind::kDiamondBlock) {
+      // The sphere presses on the block and on the extrusion each by its own overlap, so the
+      // force stays continuous across the concave seam where the nearest feature flips.
+      const Vec3 p_T = o.X_WT.R.transpose() * (p_W - o.X_WT.p);
+      Vec3 n_T;
+      const double gb = box_distance(o, p_T, n_T) - radius;
+      add(o, gb, o.X_WT.R * n_T);
+      const double gd = diamond_distance(o, p_T, n_T) - radius;
+      add(o, gd, o.X_WT.R * n_T);
+      continue;
+    }
+    add(o, g, n);
   }
   if (min_gap) *min_gap = g_min;
   return F;

@@ -160,6 +160,25 @@ TEST(SoftEnvironment, ProbeGapAndNormalAreContinuousAcrossTheDiamondEdges) {
   }
 }
 
+TEST(SoftEnvironment, ProbeForceIsContinuousAcrossTheConcaveSeamOfTheDiamond) {
+  // The probe slides at a constant height over the block top onto the slanted face: where it
+  // touches both, each presses by its own overlap, so the force turns and grows smoothly.
+  const std::vector<Obstacle> obs = {diamond_phantom()};
+  const double r = 0.005, step = 1e-5;
+  Vec3 F_prev = Vec3::Zero();
+  double worst = 0.0, largest = 0.0;
+  for (int k = 0; k <= 1200; ++k) {
+    const double u = 0.025 - k * step;  // from beside the diamond (a = 15 mm) inwards
+    const Vec3 F = sphere_contact_force(obs, Vec3(u, 0.0, r - 0.0002), r, 1e4);
+    if (k > 0) worst = std::max(worst, (F - F_prev).norm());
+    largest = std::max(largest, F.norm());
+    F_prev = F;
+  }
+  EXPECT_GT(largest, 0.5);  // it did climb onto the face
+  // Stiffness 500 N/m: a step of 10 um changes an overlap by at most 10 um, 5 mN per part.
+  EXPECT_LT(worst, 2.0 * 500.0 * step + 1e-12);
+}
+
 TEST(SoftEnvironment, InvalidDiamondsAreRejectedWithTheirReason) {
   Obstacle o = diamond_phantom();
   std::string why;
