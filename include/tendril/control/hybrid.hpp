@@ -115,9 +115,11 @@ class ConfigurationSplit {
 };
 
 struct HybridOptions {
-  double kp_force = 4.0;     ///< K_f,p of V.7 [1/s] (times the identity)
-  double ki_force = 2.0;     ///< K_f,i of V.7 [1/s^2]
-  double integral_limit = 0.5;  ///< anti-windup: |int w_e dt| per component [N s]
+  double kp_force = 6.0;     ///< K_f,p of V.7 [1/s] (times the identity)
+  /// K_f,i of V.7 [1/s^2]. The resolved rates already integrate the proportional part (V.10),
+  /// so it alone removes a steady error; an integral term adds overshoot (docs/hybrid.md).
+  double ki_force = 0.0;
+  double integral_limit = 0.05;  ///< anti-windup: |int w_e dt| per component [N s]
   /// Motion branch (V.6): damped least squares J^T (J J^T + damping I)^-1 with translational
   /// rows divided by length_scale; orientation rows weighted by orientation_weight (0: the
   /// motion task is the tip position only, for robots with fewer than six coordinates).

@@ -1,0 +1,149 @@
+// `tendril experiment force-regulation`: Tables V.2-V.3 and Figures V.9-V.12 of Bajo (2013) on
+// the simulated probe1seg: force steps of 5, 10, 15 g along x and 10 g along y at theta = 80,
+// 60, 40 deg (delta = 0) against a soft silicone block, hybrid motion/force control with the
+// intrinsic wrench estimator and a look-up table calibrated by the Ch. V workspace scan.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include "experiments.hpp"
+#include "tendril/app/force_control.hpp"
+#include "tendril/model/loader.hpp"
+
+namespace tendril::app::experiments {
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kGram = 9.80665e-3;  // [N] per gram-force
+
+std::string label(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+ExperimentResult run_force_regulation(const ExperimentOptions& options) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  ExperimentResult res;
+  res.robot = robot.name();
+
+  sim::PlantOptions plant;  // the plant's default friction, line compliance and load cells
+
+  // The Ch. V workspace scan, over the delta band these trials visit (the reference scans
+  // delta in [-90, 90] deg; the table is the same 5-degree grid).
+  CalibrationScanOptions scan;
+  scan.delta_min = -15.0 * kDeg;
+  scan.delta_max = 15.0 * kDeg;
+  scan.sweep_time = 4.0;
+  scan.psi_base = robot.psi_home();
+  scan.psi_base[robot.psi_index("insertion")] = 0.01;
+  if (!options.quiet) std::cerr << "force-regulation: calibrating the look-up table (workspace scan)\n";
+  const CalibrationScanResult cal =
+      calibrate_uncertainty_table(robot, plant, scan, derive_seed(options.seed, 1000));
+  res.metrics["calibration.samples"] = cal.samples;
+  res.metrics["calibration.simulated_time_s"] = cal.simulated_time;
+
+  struct Row {
+    const char* axis;
+    double theta_deg, force_g;
+  };
+  std::vector<Row> grid;
+  for (double th : {80.0, 60.0, 40.0}) {
+    for (double g : {5.0, 10.0, 15.0}) grid.push_back({"x", th, g});
+  }
+  for (double th : {80.0, 60.0, 40.0}) grid.push_back({"y", th, 10.0});
+
+  double sse_x = 0.0, sse_y = 0.0, rise_max = 0.0, over_max = 0.0, est_max = 0.0;
+  int lost = 0, failures = 0;
+  ReportPlot plot_y;
+  plot_y.id = "force-step-y";
+  plot_y.title = "Force step in y, 10 g, theta = 80, 60, 40 deg (Fig. V.12)";
+  plot_y.y_label = "force";
+  ReportPlot plot_x;
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const Row& g = grid[i];
+    ForceTrialOptions o;
+    o.psi0 = scan.psi_base;
+    o.psi0[robot.psi_index("seg1.theta")] = g.theta_deg * kDeg;
+    o.psi0[robot.psi_index("seg1.delta")] = 0.0;
+    o.push_direction = std::string(g.axis) == "x" ? Vec3::UnitX() : Vec3::UnitY();
+    o.force = g.force_g * kGram;
+    o.table = &cal.table;
+    o.plant = plant;
+    if (!options.quiet) {
+      std::cerr << "force-regulation: " << g.axis << " theta " << g.theta_deg << " deg, " << g.force_g << " g\n";
+    }
+    const ForceTrialResult r = run_force_trial(robot, o, derive_seed(options.seed, i));
+    const double sse_g = r.sse / kGram, est_g = r.estimate_error / kGram;
+    ExperimentRow row;
+    row.add("axis", g.axis)
+        .add("theta_deg", g.theta_deg)
+        .add("force_g", g.force_g)
+        .add("rise_time_s", r.rise_time)
+        .add("sse_g", sse_g)
+        .add("estimate_error_g", est_g)
+        .add("overshoot", r.overshoot)
+        .add("steady_force_g", r.steady_true / kGram)
+        .add("steady_estimate_g", r.steady_est / kGram)
+        .add("contact_lost", r.contact_lost ? 1.0 : 0.0);
+    res.rows.push_back(std::move(row));
+    if (std::string(g.axis) == "x") {
+      sse_x = std::max(sse_x, sse_g);
+    } else {
+      sse_y = std::max(sse_y, sse_g);
+    }
+    rise_max = std::max(rise_max, r.rise_time);
+    over_max = std::max(over_max, r.overshoot);
+    est_max = std::max(est_max, est_g);
+    lost += r.contact_lost;
+    failures += r.plant_failures;
+
+    // Figures V.9-V.12: desired, true (the reference's ATI Nano 17) and estimated force.
+    auto grams = [](const std::vector<double>& v) {
+      std::vector<double> out(v.size());
+      std::transform(v.begin(), v.end(), out.begin(), [](double f) { return f / kGram; });
+      return out;
+    };
+    const std::string tag = label(g.force_g) + " g" + (std::string(g.axis) == "y" ? ", theta " + label(g.theta_deg) : "");
+    ReportPlot& p = std::string(g.axis) == "x" ? plot_x : plot_y;
+    if (std::string(g.axis) == "x" && g.force_g == 5.0) {
+      plot_x = ReportPlot{};
+      plot_x.id = "force-step-x-theta" + label(g.theta_deg);
+      plot_x.title = "Force step in x at theta = " + label(g.theta_deg) + " deg (Fig. V." +
+                     (g.theta_deg == 80.0 ? "9" : g.theta_deg == 60.0 ? "10" : "11") + ")";
+      plot_x.y_label = "force";
+    }
+    if (p.time.empty()) p.time = r.time;
+    p.series.push_back({"desired " + tag, "g", grams(r.f_ref)});
+    p.series.push_back({"true " + tag, "g", grams(r.f_true)});
+    p.series.push_back({"estimated " + tag, "g", grams(r.f_est)});
+    if (std::string(g.axis) == "x" && g.force_g == 15.0) res.plots.push_back(plot_x);
+  }
+  res.plots.push_back(plot_y);
+
+  res.metrics["force.x.sse_max_g"] = sse_x;
+  res.metrics["force.y.sse_max_g"] = sse_y;
+  res.metrics["force.rise_time_max_s"] = rise_max;
+  res.metrics["force.overshoot_max"] = over_max;
+  res.metrics["force.estimate_error_max_g"] = est_max;
+  res.metrics["force.contact_lost_trials"] = lost;
+  res.metrics["plant.failures"] = failures;
+  add_check(res, "force.x.sse_max_g", "<=", 1.0);
+  add_check(res, "force.y.sse_max_g", "<=", 2.0);
+  add_check(res, "force.rise_time_max_s", "<=", 1.2);
+  add_check(res, "force.overshoot_max", "<=", 0.3);
+  add_check(res, "force.contact_lost_trials", "==", 0.0);
+  res.notes.push_back("probe1seg against a silicone block of 300 N/m; plant defaults (line friction 0.1 over 45 deg, line compliance, load-cell noise 0.05 N)");
+  res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables");
+  res.notes.push_back("sse: |mean true contact force over the last second - reference|; rise time 10 % to 90 % of the true force");
+  res.trials = static_cast<int>(grid.size());
+  return res;
+}
+
+}  // namespace tendril::app::experiments

@@ -1,0 +1,290 @@
+#include "tendril/app/force_control.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "tendril/kinematics/chain.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/statics/actuation.hpp"
+
+namespace tendril::app {
+
+using model::Robot;
+
+namespace {
+
+int steps_of(double t, double rate) { return static_cast<int>(std::lround(t * rate)); }
+
+int divider(double fast, double slow, const char* what) {
+  const double r = fast / slow;
+  const int d = static_cast<int>(std::lround(r));
+  if (d < 1 || std::abs(r - d) > 1e-9) {
+    throw InputError(std::string(what) + ": must divide the joint rate");
+  }
+  return d;
+}
+
+// Homing as the runner does it: the servos drive the straight robot to q and it settles.
+void home(sim::Plant& plant, const Eigen::Ref<const VecX>& q, double dt, double seconds) {
+  plant.set_position_commands(q);
+  const int n = steps_of(seconds, 1.0 / dt);
+  double t = -n * dt;
+  for (int k = 0; k < n; ++k, t += dt) {
+    plant.write(t, dt);
+    plant.step(dt);
+  }
+}
+
+}  // namespace
+
+bool CalibrationScanOptions::is_valid(const Robot& robot, std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  int s = -1;
+  try {
+    s = robot.stage_index(segment);
+  } catch (const InputError& e) {
+    return fail(std::string("segment: ") + e.what());
+  }
+  if (robot.stage(s).type != model::StageType::kSegment) return fail("segment: '" + segment + "' is not a continuum segment");
+  if (!(delta_max >= delta_min)) return fail("delta_max: must be >= delta_min");
+  if (!(delta_step > 0.0)) return fail("delta_step: must be positive");
+  if (!(theta_max > theta_min)) return fail("theta_max: must be > theta_min");
+  if (!(sweep_time > 0.0)) return fail("sweep_time: must be positive");
+  if (!(sample_rate > 0.0) || !(joint_rate >= sample_rate)) return fail("sample_rate: must be positive and <= joint_rate");
+  if (psi_base.size() != 0 && psi_base.size() != robot.num_psi()) {
+    return fail("psi_base: must have " + std::to_string(robot.num_psi()) + " values");
+  }
+  if (!grid.is_valid(why)) return false;
+  return true;
+}
+
+CalibrationScanResult calibrate_uncertainty_table(const Robot& robot, const sim::PlantOptions& plant_options,
+                                                  const CalibrationScanOptions& o, std::uint64_t seed) {
+  std::string why;
+  if (!o.is_valid(robot, &why)) throw InputError("calibration scan: " + why);
+  const int stage = robot.stage_index(o.segment);
+  const model::Stage& st = robot.stage(stage);
+  const int it = st.psi_offset, id = it + 1;
+  CalibrationScanResult out{statics::UncertaintyTable(o.grid, st.q_count, o.segment), 0, 0, 0.0};
+
+  sim::Plant plant(robot, plant_options, seed);
+  kinematics::Workspace ws(robot);
+  statics::StaticsWorkspace sws(robot);
+  const double dt = 1.0 / o.joint_rate;
+  const int div = divider(o.joint_rate, o.sample_rate, "calibration scan: sample_rate");
+  VecX psi = o.psi_base.size() ? o.psi_base : robot.psi_home();
+  const double th_hi = std::min(o.theta_max, robot.psi_max()[it]);
+  const double th_lo = std::max(o.theta_min, robot.psi_min()[it]);
+  VecX q(robot.num_q()), tau(robot.num_q()), dev(st.q_count);
+  auto command = [&](const VecX& p) {
+    q = kinematics::inverse_position(robot, ws, p);
+    q += statics::compensation(robot, sws, p, Vec6::Zero(), VecX(), {});
+    plant.set_position_commands(q);
+  };
+  psi[it] = th_hi;
+  psi[id] = o.delta_min;
+  command(psi);
+  home(plant, q, dt, 1.5);
+  double t = 0.0;
+  const int n_sweep = steps_of(o.sweep_time, o.joint_rate);
+  const int n_settle = steps_of(0.5, o.joint_rate);
+  const double rate = (th_hi - th_lo) / o.sweep_time;
+  const int n_delta = static_cast<int>(std::floor((o.delta_max - o.delta_min) / o.delta_step + 1e-9)) + 1;
+  for (int j = 0; j < n_delta; ++j) {
+    psi[id] = o.delta_min + j * o.delta_step;
+    for (int pass = 0; pass < 2; ++pass) {  // 0: bending (theta falls), 1: straightening
+      const double from = pass == 0 ? th_hi : th_lo;
+      const double sign = pass == 0 ? -1.0 : 1.0;
+      // Settle at the start of the sweep (delta changes at straight cost nothing).
+      psi[it] = from;
+      command(psi);
+      for (int k = 0; k < n_settle; ++k, t += dt) {
+        plant.read(t, dt);
+        plant.write(t, dt);
+        plant.step(dt);
+      }
+      for (int k = 0; k <= n_sweep; ++k, t += dt) {
+        psi[it] = from + sign * rate * (k * dt);
+        command(psi);
+        plant.read(t, dt);
+        plant.write(t, dt);
+        plant.step(dt);
+        if (k % div != 0 || k < div) continue;
+        // The load cells lag the command by the servo; the sample belongs to the configuration
+        // the plant was commanded to (the estimator will be used the same way).
+        plant.joint_efforts(tau);
+        tau = -tau;  // load cells read tension positive (docs/plant.md); statics pushes positive
+        const VecX& tau_model = statics::actuation_forces(robot, sws, psi, Vec6::Zero());
+        dev = tau.segment(st.q_offset, st.q_count) - tau_model.segment(st.q_offset, st.q_count);
+        out.table.add_sample(pass == 0 ? statics::MotionDirection::kBending : statics::MotionDirection::kStraightening,
+                             psi[it], psi[id], dev);
+        ++out.samples;
+      }
+    }
+  }
+  out.empty_nodes = out.table.finish_samples();
+  out.simulated_time = t;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+bool ForceTrialOptions::is_valid(const Robot& robot, std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (psi0.size() != robot.num_psi() || !psi0.allFinite()) {
+    return fail("psi0: must have " + std::to_string(robot.num_psi()) + " finite values");
+  }
+  if (!(push_direction.norm() > 1e-9) || !push_direction.allFinite()) return fail("push_direction: must be non-zero");
+  if (!(force >= 0.0) || !std::isfinite(force)) return fail("force: must be >= 0");
+  if (!(step_time >= 0.0) || !(duration > step_time)) return fail("duration: must exceed step_time");
+  if (!(settle_window > 0.0) || settle_window > duration - step_time) return fail("settle_window: must be in (0, duration - step_time]");
+  if (!(block_stiffness > 0.0)) return fail("block_stiffness: must be positive");
+  if (!(approach_gap >= 0.0)) return fail("approach_gap: must be >= 0");
+  if (!(probe_radius > 0.0)) return fail("probe_radius: must be positive");
+  if (!(force_rate > 0.0) || !(record_rate > 0.0) || !(joint_rate >= force_rate)) return fail("rates: must be positive, force_rate <= joint_rate");
+  if (!hybrid.is_valid(why)) return false;
+  if (!sensing.is_valid(why)) return false;
+  return true;
+}
+
+ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o, std::uint64_t seed) {
+  std::string why;
+  if (!o.is_valid(robot, &why)) throw InputError("force trial: " + why);
+  const double dt = 1.0 / o.joint_rate;
+  const int div_force = divider(o.joint_rate, o.force_rate, "force trial: force_rate");
+  const int div_rec = divider(o.joint_rate, o.record_rate, "force trial: record_rate");
+  const double dt_force = div_force * dt;
+  const Vec3 d = o.push_direction.normalized();
+  const Mat3& R_WB = robot.X_WB().R;
+
+  control::HybridController hc(robot, o.hybrid);
+  hc.reset(o.psi0);
+  const VecX q0 = hc.joint_command(VecX());
+
+  // Where the true probe is once homed: the block is placed against it.
+  sim::PlantOptions po = o.plant;
+  po.statics.probe_radius = o.probe_radius;
+  Vec3 p_probe_W;
+  {
+    sim::Plant dry(robot, po, seed);
+    home(dry, q0, dt, 1.5);
+    p_probe_W = dry.equilibrium().tip.p;
+  }
+  const Vec3 d_W = R_WB * d;
+  sim::Obstacle block;
+  block.kind = sim::ObstacleKind::kBlock;
+  block.name = "silicone block";
+  block.stiffness = o.block_stiffness;
+  block.size = Vec3(0.06, 0.06, 0.02);
+  block.X_WT.p = p_probe_W + (o.probe_radius + o.approach_gap) * d_W;
+  {
+    const Vec3 z = -d_W;
+    const Vec3 a = std::abs(z.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 x = (a - a.dot(z) * z).normalized();
+    block.X_WT.R.col(0) = x;
+    block.X_WT.R.col(1) = z.cross(x);
+    block.X_WT.R.col(2) = z;
+  }
+  po.obstacles.push_back(block);
+  sim::Plant plant(robot, po, seed);
+  home(plant, q0, dt, 1.5);
+
+  control::IntrinsicWrenchSensor sensor(robot, o.sensing,
+                                        o.table ? std::vector<const statics::UncertaintyTable*>{o.table}
+                                                : std::vector<const statics::UncertaintyTable*>{});
+  if (robot.num_segments() != 1 && o.table) {
+    throw InputError("force trial: one uncertainty table per segment is needed; give none or use a one-segment robot");
+  }
+  const control::ContactDescription contact = control::point_contact(-d);
+  const statics::ContactPrior prior = control::contact_prior(contact);
+  hc.engage(contact);
+
+  kinematics::Workspace ws(robot);
+  const Pose X_des = kinematics::forward_kinematics(robot, ws, o.psi0);
+  const int seg_stage = robot.segment_stages().back();
+
+  ForceTrialResult r;
+  const int n = steps_of(o.duration, o.joint_rate);
+  const size_t rows = static_cast<size_t>(n / div_rec + 1);
+  r.time.reserve(rows);
+  r.f_ref.reserve(rows);
+  r.f_true.reserve(rows);
+  r.f_est.reserve(rows);
+  VecX tau(robot.num_q()), lambda_none;
+  Vec6 w_s = Vec6::Zero(), w_ref = Vec6::Zero();
+  const int ft = plant.ft_index();
+  double t = 0.0;
+  double peak = 0.0;
+  for (int k = 0; k < n; ++k, t = k * dt) {
+    plant.read(t, dt);
+    const double f_ref = t >= o.step_time ? o.force : 0.0;
+    if (k % div_force == 0) {
+      w_ref.setZero();
+      w_ref.head<3>() = -f_ref * d;
+      if (o.source == control::WrenchSource::kEstimator) {
+        plant.joint_efforts(tau);
+        tau = -tau;  // tension-positive load cells -> push-positive actuation forces
+        w_s = sensor.update(hc.psi(), hc.state().psi_dot, tau, prior);
+      } else {
+        if (ft < 0) throw InputError("force trial: source sensor: the plant has no tip force sensor");
+        Vec6 F_W;
+        for (int i = 0; i < 6; ++i) F_W[i] = plant.state().value(ft + i);
+        Vec6 F0;
+        F0.head<3>() = R_WB.transpose() * F_W.head<3>();
+        F0.tail<3>() = R_WB.transpose() * F_W.tail<3>();
+        const statics::StaticsWorkspace& sws = hc.statics_workspace();
+        w_s = control::shift_wrench(F0, sws.kin.X_0[static_cast<size_t>(seg_stage)].p, sws.kin.tip.p);
+      }
+      const Pose& X = hc.statics_workspace().kin.tip;
+      const Vec6 t_des = control::pose_twist(X_des, X, o.motion_gain, 0.0, Vec6::Zero());
+      hc.update(t_des, w_ref, w_s, dt_force, lambda_none);
+      plant.set_position_commands(hc.q_des());
+    }
+    plant.write(t, dt);
+    plant.step(dt);
+    const sim::StaticsResult& eq = plant.equilibrium();
+    if (!eq.converged) ++r.plant_failures;
+    const double f_true = -(R_WB.transpose() * eq.probe_force_W).dot(d);
+    if (t >= o.step_time) {
+      peak = std::max(peak, f_true);
+      if (t > o.step_time + 0.3 && eq.probe_gap > 0.0) r.contact_lost = true;
+    }
+    if (k % div_rec == 0) {
+      r.time.push_back(t);
+      r.f_ref.push_back(f_ref);
+      r.f_true.push_back(f_true);
+      r.f_est.push_back(-w_s.head<3>().dot(d));
+    }
+  }
+  // Metrics of the step response.
+  const double inf = std::numeric_limits<double>::infinity();
+  double t10 = inf, t90 = inf;
+  double sum_t = 0.0, sum_e = 0.0;
+  int cnt = 0;
+  for (size_t i = 0; i < r.time.size(); ++i) {
+    if (r.time[i] < o.step_time) continue;
+    if (t10 == inf && r.f_true[i] >= 0.1 * o.force) t10 = r.time[i];
+    if (t90 == inf && r.f_true[i] >= 0.9 * o.force) t90 = r.time[i];
+    if (r.time[i] >= o.duration - o.settle_window) {
+      sum_t += r.f_true[i];
+      sum_e += r.f_est[i];
+      ++cnt;
+    }
+  }
+  r.rise_time = (t90 < inf && t10 < inf) ? t90 - t10 : inf;
+  r.overshoot = o.force > 0.0 ? std::max(0.0, (peak - o.force) / o.force) : 0.0;
+  r.steady_true = cnt ? sum_t / cnt : 0.0;
+  r.steady_est = cnt ? sum_e / cnt : 0.0;
+  r.sse = std::abs(r.steady_true - o.force);
+  r.estimate_error = std::abs(r.steady_est - r.steady_true);
+  return r;
+}
+
+}  // namespace tendril::app
