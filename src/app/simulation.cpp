@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "tendril/app/runner.hpp"
 #include "tendril/math/so3.hpp"
@@ -76,6 +77,8 @@ sim::PlantOptions plant_options(const Scenario& sc) {
     ob.X_WT.p = s.center;
     ob.X_WT.R = math::rot_z(s.rpy.z()) * math::rot_y(s.rpy.y()) * math::rot_x(s.rpy.x());
     ob.stiffness = s.stiffness;
+    // Scheduled obstacles exist from `appear` to `disappear` (PlantSimulation::schedule).
+    ob.present = !(s.appear > 0.0);
     o.obstacles.push_back(ob);
   }
   return o;
@@ -87,10 +90,8 @@ class PlantSimulation final : public Simulation {
       : robot_(plant_robot(robot, sc.plant)), spec_(sc.plant), plant_(robot_, plant_options(sc), sc.seed),
         dt_(1.0 / sc.rates.joint) {
     for (const ObstacleSpec& s : sc.obstacles) {
-      if (s.appear > 0.0 || s.disappear < 1e299) {
-        throw InputError("environment.obstacles: '" + (s.name.empty() ? s.type : s.name) +
-                         "': obstacles that appear or disappear are not supported by the plant yet");
-      }
+      appear_.push_back(s.appear);
+      disappear_.push_back(s.disappear);
     }
   }
 
@@ -109,6 +110,14 @@ class PlantSimulation final : public Simulation {
   }
 
   void schedule(double t) override {
+    // Obstacles appear (moved in over PlantOptions::obstacle_approach_time, no penetration at
+    // the start) and disappear at their times.
+    for (size_t k = 0; k < appear_.size(); ++k) {
+      const bool present = t >= appear_[k] && t < disappear_[k];
+      if (present != plant_.obstacle_present(static_cast<int>(k))) {
+        plant_.set_obstacle_present(static_cast<int>(k), present);
+      }
+    }
     const bool on = t >= spec_.tip_wrench_start && t < spec_.tip_wrench_stop;
     if (on != wrench_on_) {
       plant_.set_tip_wrench(on ? spec_.tip_wrench : Vec6::Zero());
@@ -158,6 +167,7 @@ class PlantSimulation final : public Simulation {
   sim::Plant plant_;
   double dt_;
   bool wrench_on_ = false;
+  std::vector<double> appear_, disappear_;
 };
 
 }  // namespace

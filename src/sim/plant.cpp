@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "tendril/model/error.hpp"
 
@@ -27,6 +28,10 @@ bool PlantOptions::is_valid(std::string* why) const {
   }
   for (const Obstacle& o : obstacles) {
     if (!o.is_valid(why)) return false;
+  }
+  if (!(obstacle_approach_time >= 0.0) || !std::isfinite(obstacle_approach_time)) {
+    if (why) *why = "obstacle_approach_time: must be >= 0";
+    return false;
   }
   if (!tip_wrench_W.allFinite()) {
     if (why) *why = "tip_wrench_W: must be finite";
@@ -65,6 +70,8 @@ Plant::Plant(const model::Robot& robot, const PlantOptions& options, std::uint64
   }
   for (int a = 0; a < m; ++a) load_cells_.emplace_back(options_.load_cell, derive_seed(seed, 1000 + static_cast<std::uint64_t>(a)));
   if (options_.tip_force_torque) declare_force_torque("tip_ft");
+  approach_rate_.assign(options_.obstacles.size(), 0.0);
+  for (Obstacle& o : options_.obstacles) o.retract = 0.0;
   solve_mechanics();
   sample_sensors();
 }
@@ -72,6 +79,34 @@ Plant::Plant(const model::Robot& robot, const PlantOptions& options, std::uint64
 void Plant::set_tip_wrench(const Vec6& F_W) {
   if (!F_W.allFinite()) throw InputError("plant: tip wrench: must be finite");
   input_.tip_wrench_W = F_W;
+}
+
+void Plant::set_obstacle_present(int k, bool present) {
+  if (k < 0 || k >= static_cast<int>(options_.obstacles.size())) {
+    throw InputError("plant: obstacle " + std::to_string(k) + ": no such obstacle (the plant has " +
+                     std::to_string(options_.obstacles.size()) + ")");
+  }
+  Obstacle& o = options_.obstacles[static_cast<size_t>(k)];
+  if (o.present == present) return;
+  o.present = present;
+  o.retract = 0.0;
+  approach_rate_[static_cast<size_t>(k)] = 0.0;
+  if (!present) return;
+  // Start outside the body (its penetration by the current shape plus the contact
+  // tolerance), then move in at a constant rate.
+  const double depth = solver_.penetration(o);
+  if (depth > 0.0) {
+    o.retract = depth + options_.statics.contact_tolerance;
+    const double ticks = std::max(1.0, std::round(options_.obstacle_approach_time / period_));
+    approach_rate_[static_cast<size_t>(k)] = o.retract / ticks;
+  }
+}
+
+bool Plant::obstacle_present(int k) const {
+  if (k < 0 || k >= static_cast<int>(options_.obstacles.size())) {
+    throw InputError("plant: obstacle " + std::to_string(k) + ": no such obstacle");
+  }
+  return options_.obstacles[static_cast<size_t>(k)].present;
 }
 
 void Plant::write(double, double) {
@@ -108,6 +143,10 @@ void Plant::step(double dt) {
       acc = std::clamp(acc, -so.max_acceleration, so.max_acceleration);
       v = std::clamp(v + acc * period_, -so.max_velocity, so.max_velocity);
       x += v * period_;
+    }
+    for (size_t k = 0; k < options_.obstacles.size(); ++k) {
+      Obstacle& o = options_.obstacles[k];
+      if (o.retract > 0.0) o.retract = std::max(0.0, o.retract - approach_rate_[k]);
     }
     solve_mechanics();
     const StaticsResult& r = solver_.result();

@@ -74,6 +74,16 @@ double inf_norm(const double* r, int n) {
   return std::isfinite(m) ? m : std::numeric_limits<double>::infinity();
 }
 
+// The gap of an obstacle with its scheduling state: an absent obstacle has none, an appearing
+// one is still retracted by `retract`.
+double scheduled_gap(const Obstacle& ob, const Vec3& p, double rho, Vec3& normal) {
+  if (!ob.present) {
+    normal = Vec3::UnitZ();
+    return std::numeric_limits<double>::infinity();
+  }
+  return obstacle_gap(ob, p, rho, normal) + ob.retract;
+}
+
 double sq_norm(const double* r, int n) {
   double m = 0.0;
   for (int i = 0; i < n; ++i) m += r[i] * r[i];
@@ -705,7 +715,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
         ce.p = p;
         ce.t = (R * v).normalized();
         const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
-        ce.gap = obstacle_gap(ob, p, sg.body_radius, ce.normal);
+        ce.gap = scheduled_gap(ob, p, sg.body_radius, ce.normal);
         if (!std::isfinite(ce.gap)) ce.gap = 1.0;
         const int slot = contact_slot(k);
         Vec3 F = ce.normal * x[slot];
@@ -1090,7 +1100,7 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
     for (int j = 0; j < nn; ++j) {
       const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[static_cast<size_t>(j)])];
       const double rho = segments_[static_cast<size_t>(seg)].body_radius;
-      const double g = obstacle_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
+      const double g = scheduled_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
       (void)g_prev;
       (void)g_cur;
       if (!(g < best)) continue;
@@ -1406,6 +1416,20 @@ const StaticsResult& StaticsSolver::solve_cold(const StaticsInput& in) {
   finish(cont_input_);
   result_.converged = ok && result_.residual <= options_.tolerance;
   return result_;
+}
+
+double StaticsSolver::penetration(const Obstacle& obstacle) const {
+  Obstacle o = obstacle;
+  o.present = true;
+  o.retract = 0.0;
+  double depth = 0.0;
+  Vec3 nrm;
+  for (size_t j = 0; j < result_.nodes.size(); ++j) {
+    const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[j])];
+    const double g = obstacle_gap(o, result_.nodes[j].p, segments_[static_cast<size_t>(seg)].body_radius, nrm);
+    if (std::isfinite(g)) depth = std::max(depth, -g);
+  }
+  return depth;
 }
 
 void StaticsSolver::section_forces(std::vector<Vec3>& out) const {

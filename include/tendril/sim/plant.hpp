@@ -43,7 +43,12 @@ struct PlantOptions {
   bool tracker_on_base = true;      ///< a sensor on the base disk ("tracker.base")
   bool tracker_on_segments = true;  ///< one on each segment end disk ("tracker.<segment>")
   bool tip_force_torque = true;     ///< "tip_ft": ground-truth external tip wrench
+  /// The environment; an obstacle with `present = false` is absent until
+  /// Plant::set_obstacle_present() makes it appear.
   std::vector<Obstacle> obstacles;
+  /// [s] An obstacle that appears where the body is does not start penetrated: it starts
+  /// retracted by the body's penetration depth and moves in linearly over this time.
+  double obstacle_approach_time = 0.05;
   Vec6 tip_wrench_W = Vec6::Zero();
   bool is_valid(std::string* why) const;
 };
@@ -74,6 +79,13 @@ class Plant : public hal::RobotInterface {
   /// True pose of tracker sensor k (ground truth).
   const Pose& true_tracker_pose(int k) const { return true_pose_[static_cast<size_t>(k)]; }
   void set_tip_wrench(const Vec6& F_W);
+  /// Obstacle k of PlantOptions::obstacles appears (moved in over obstacle_approach_time from
+  /// the body's current penetration, so the start is free of penetration) or disappears
+  /// (its contacts are released at the next step). Throws InputError for a bad index.
+  void set_obstacle_present(int k, bool present);
+  bool obstacle_present(int k) const;
+  /// The obstacles with their scheduling state (present, retract).
+  const std::vector<Obstacle>& obstacles() const { return options_.obstacles; }
   const model::Robot& robot() const { return *robot_; }
 
  private:
@@ -92,6 +104,7 @@ class Plant : public hal::RobotInterface {
   std::vector<Pose> true_pose_;
   std::vector<LoadCell> load_cells_;
   double period_ = 1e-3;
+  std::vector<double> approach_rate_;  // per obstacle: retract decrease per tick [m]
 };
 
 }  // namespace tendril::sim

@@ -188,6 +188,10 @@ class StaticsSolver {
   /// set and friction modes.
   void residual(const StaticsInput& input, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r);
 
+  /// Deepest penetration [m] (>= 0) of the last solution's centreline nodes, each with its
+  /// segment's body radius, into `obstacle` taken as present and not retracted.
+  double penetration(const Obstacle& obstacle) const;
+
   /// Total (rod + backbones) internal force of every node cross-section, world frame [N], of
   /// the last solution; constant along an unloaded span (a check of the equations).
   void section_forces(std::vector<Vec3>& out) const;
