@@ -10,8 +10,10 @@ summary: "Transurethral system (Ch. VI): insertion stage + two 5 mm segments + t
 units: mm
 angles: deg
 stages:
-  # VI.32: p_1^0 = [0, 0, q_ins]. Stroke 0 ... 50 mm (chosen).
-  - {type: insertion, name: insertion, axis: [0, 0, 1], limits: [0, 50]}
+  # VI.32: p_1^0 = [0, 0, q_ins]. Stroke -30 ... 50 mm (chosen): q_ins = 0 puts the base of
+  # segment 1 at the resectoscope's end, q_ins < 0 retracts segment 1 into it (Algorithm 3,
+  # III.43; fully inside at -L1 = -30 mm).
+  - {type: insertion, name: insertion, axis: [0, 0, 1], limits: [-30, 50]}
   # Chosen: L1 30 mm, L2 25 mm, pitch radius 1.8 mm, NiTi primary tube 0.889/0.762 mm,
   # secondary wires 0.4 mm (segment 1) and 0.3 mm (segment 2), 7 and 6 disks; segment 2's
   # backbones rotated 60 deg so the 6 backbones use 6 distinct holes of segment 1's disks.

@@ -4,13 +4,14 @@ find_package(nlohmann_json 3.11 REQUIRED)
 include(${PROJECT_SOURCE_DIR}/web/bundle.cmake)
 include(${PROJECT_SOURCE_DIR}/cmake/TendrilEmbed.cmake)
 tendril_embed_texts(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp NAMESPACE tendril::app::detail PREFIX Scenario GLOB ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+tendril_embed_texts(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/builtin_master_data.cpp NAMESPACE tendril::app::detail PREFIX MasterData GLOB ${PROJECT_SOURCE_DIR}/scenarios/data/*.csv)
 
 tendril_layer(app
   SOURCES
     report.cpp
     report_figure.cpp
-    scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp
-    runner.cpp master_source.cpp simulation.cpp
+    scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_master_data.cpp
+    runner.cpp master_source.cpp simulation.cpp control_metrics.cpp
     ${TENDRIL_REPORT_BUNDLE_CPP}
   DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::hal tendril::sim
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "control_metrics.hpp"
 #include "tendril/app/loop.hpp"
 #include "tendril/app/report.hpp"
 #include "tendril/kinematics/from_pose.hpp"
@@ -132,6 +133,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   lo_ = robot.psi_min();
   hi_ = robot.psi_max();
   psi_next_ = VecX::Zero(n_);
+  q_prev_ = VecX::Zero(m_);
   measured_ = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(n_, false);
 
   const TrajectorySpec& tr = sc.trajectory;
@@ -315,6 +317,7 @@ void Loop::input_tick(int k, double t) {
     const Pose& X = kinematics::forward_kinematics(robot_, ws_, psi_d_);
     const Mat6X& J = kinematics::task_jacobian(robot_, ws_);
     const control::TrackingError e = control::tracking_error(X_des_, X, profile_.five_dof);
+    teleop_model_error_ = {e.p_e.norm(), e.zeta};
     const Vec6 twist = control::desired_twist(e, profile_);  // Algorithm 2
     lo_ = robot_.psi_min();
     hi_ = robot_.psi_max();
@@ -325,8 +328,11 @@ void Loop::input_tick(int k, double t) {
     }
     const VecX& psi_dot = resolver_->solve(psi_d_, J, X.R, twist, fix);
     const MatX& Jq = kinematics::joint_jacobian(robot_, ws_, psi_d_);
-    const std::uint32_t st = control::integrate_rates(psi_d_, psi_dot, Jq, dt_, lo_, hi_, limits_, psi_next_);
-    if (st & control::kRateRejected) event(t, "rates rejected (non-finite)", -1);
+    const std::uint32_t st = control::integrate_rates(robot_, psi_d_, psi_dot, Jq, dt_, lo_, hi_, limits_, psi_next_);
+    if (st & control::kRateRejected) {
+      ++rate_rejections_;
+      event(t, "rates rejected (non-finite)", -1);
+    }
     psi_dot_d_ = (psi_next_ - psi_d_) / dt_;
     psi_d_ = psi_next_;
     if (fixture_) {
@@ -390,6 +396,10 @@ void Loop::tick(int k) {
     if (k % div_tracker_ == 0) measure_configuration();
   }
   q_cmd_ = kinematics::inverse_position(robot_, ws_, psi_cmd_);
+  if (mapping_) {  // actuator speed of the resolved rates (compensation excluded)
+    if (k > 0) max_joint_speed_ = std::max(max_joint_speed_, (q_cmd_ - q_prev_).cwiseAbs().maxCoeff() / dt_);
+    q_prev_ = q_cmd_;
+  }
   // Actuation compensation (II.40-II.41) varies slowly with Psi: refreshed at the
   // configuration-feedback rate and held in between.
   if (sws_) {
@@ -572,10 +582,21 @@ RunResult Loop::finish() const {
       if (std::isfinite(th) && std::isfinite(q)) mx = std::max(mx, fixture_->safe_angle(q) - th);
     }
     M["vf.violation_deg.max"] = std::max(mx, 0.0) * kRad2Deg;
+    double q_min = 1e300;
+    for (int r = 0; r < rows; ++r) q_min = std::min(q_min, rec_.at(r, c_psi_true_ + qi));
+    if (q_min < 1e300) M["vf.insertion_min_mm"] = q_min * 1e3;
   }
   M["plant.max_residual"] = max_residual_;
   M["plant.failures"] = plant_failures_;
   M["runner.command_rejections"] = command_rejections_;
+  if (mapping_) {
+    M["teleop.max_joint_speed_mm_s"] = max_joint_speed_ * 1e3;
+    M["teleop.joint_speed_limit_mm_s"] = limits_.q_dot_max * 1e3;
+    M["teleop.rate_rejections"] = rate_rejections_;
+    M["teleop.model_pos_error_mm.final"] = teleop_model_error_[0] * 1e3;
+    M["teleop.model_ori_error_deg.final"] = teleop_model_error_[1] * kRad2Deg;
+  }
+  detail::add_control_metrics(sc_, robot_, rec_, {c_t_, c_psi_d_, c_psi_true_}, ctrl, M);
   // Checks.
   for (const CheckSpec& c : sc_.checks) {
     CheckResult cr;

@@ -30,6 +30,10 @@ namespace detail {
 extern const char* const kBuiltinScenarioNames[];
 extern const char* const kBuiltinScenarioYaml[];
 extern const int kNumBuiltinScenarios;
+// Master motions of the built-in scenarios (scenarios/data/*.csv), in builtin_master_data.cpp.
+extern const char* const kBuiltinMasterDataNames[];
+extern const char* const kBuiltinMasterDataYaml[];
+extern const int kNumBuiltinMasterDatas;
 }  // namespace detail
 
 namespace {
@@ -416,7 +420,23 @@ VecX read_configuration(const Context& c, const Field& f, const model::Robot& ro
   return psi;
 }
 
+constexpr const char* kBuiltinDataPrefix = "builtin:data/";
+
+/// The embedded text of a built-in data file "builtin:data/<name>.csv", or nullptr.
+const char* builtin_data_text(const std::string& path) {
+  if (path.rfind(kBuiltinDataPrefix, 0) != 0 || !path.ends_with(".csv")) return nullptr;
+  const std::string name = path.substr(std::string(kBuiltinDataPrefix).size(),
+                                       path.size() - std::string(kBuiltinDataPrefix).size() - 4);
+  for (int i = 0; i < detail::kNumBuiltinMasterDatas; ++i) {
+    if (name == detail::kBuiltinMasterDataNames[i]) return detail::kBuiltinMasterDataYaml[i];
+  }
+  return nullptr;
+}
+
 std::string resolve_path(const Context& c, const std::string& path) {
+  // A built-in scenario's data file (data/x.csv) is the embedded copy of scenarios/data/x.csv.
+  if (path.rfind("builtin:", 0) == 0) return path;
+  if (c.source.rfind("builtin:", 0) == 0 && path.rfind("data/", 0) == 0) return "builtin:" + path;
   fs::path p(path);
   if (p.is_relative() && !c.base_dir.empty()) p = fs::path(c.base_dir) / p;
   std::error_code ec;
@@ -735,7 +755,8 @@ void read_master(const Context& c, const Field& f, MasterSpec& ms) {
     const std::string value = read_string(c, ff);
     ms.file = resolve_path(c, value);
     std::error_code ec;
-    if (!fs::is_regular_file(ms.file, ec))
+    if (ms.file.rfind("builtin:", 0) == 0 ? builtin_data_text(ms.file) == nullptr
+                                          : !fs::is_regular_file(ms.file, ec))
       fail(c, ff, "the master CSV file " + ms.file + " does not exist");
     try {
       const std::vector<MasterSample> samples = load_master_csv(ms.file);
@@ -968,9 +989,18 @@ std::vector<std::string> builtin_names() {
 }  // namespace
 
 std::vector<MasterSample> load_master_csv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(path + ": cannot read the master CSV file (" + std::strerror(errno) + ")");
+  std::ifstream file;
+  std::istringstream text;
+  if (path.rfind("builtin:", 0) == 0) {
+    const char* embedded = builtin_data_text(path);
+    if (!embedded) throw InputError(path + ": no such built-in master CSV file");
+    text.str(embedded);
+  } else {
+    file.open(path, std::ios::binary);
+    if (!file)
+      throw InputError(path + ": cannot read the master CSV file (" + std::strerror(errno) + ")");
+  }
+  std::istream& in = file.is_open() ? static_cast<std::istream&>(file) : text;
   static const char* const kColumns[] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw", "clutch"};
   std::vector<MasterSample> samples;
   std::string line;

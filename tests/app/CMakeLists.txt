@@ -34,3 +34,7 @@ endif()
 tendril_test(app_scenario_test SOURCES scenario_test.cpp DEPS tendril::app tendril::kinematics tendril::model)
 
 tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::kinematics)
+
+# Ch. III / VI control experiments on the plant (issue 6): CSC phase lag, quintic, disturbance,
+# telemanipulation and the resectoscope fixture.
+tendril_test(app_control_scenarios_test SOURCES control_scenarios_test.cpp DEPS tendril::app LABEL scenario)
