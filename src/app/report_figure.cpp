@@ -255,7 +255,8 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
   }
   o += "</g>\n";
   o += "<text x=\"" + px(left + plot_w / 2) + "\" y=\"" + px(H - 10) +
-       "\" text-anchor=\"middle\" fill=\"#1f2933\">time [s]</text>\n";
+       "\" text-anchor=\"middle\" fill=\"#1f2933\">" +
+       detail::xml_escape(plot.x_label.empty() ? std::string("time [s]") : plot.x_label) + "</text>\n";
   o += "<text transform=\"translate(" + px(18) + " " + px(top + plot_h / 2) +
        ") rotate(-90)\" text-anchor=\"middle\" fill=\"#1f2933\">" + detail::xml_escape(y_label) +
        "</text>\n";
