@@ -8,8 +8,10 @@
 # p + (8 mm radius + 3.635 mm body radius) v/|v|, rounded to 0.1 mm, so the body surface at d4
 # reaches the sphere at about 2.5 s. At t = 0 the robot is 14.3 mm clear of it; without the
 # sphere segment 2 would pass up to 9 mm into it, segments 1 and 3 stay clear (6.8 mm or more).
+# The online collision detector (screw motion deviation, Ch. IV) watches the EM tracker: the report
+# shows its detection on the timeline and the contact it estimates (Algorithm 5) next to the plant's.
 name: default
-description: "Ch. IV trajectory [72,0,72,0,72,45] -> [45,45,45,-45,45,45] deg in 5 s, joint control; segment 2 strikes a rigid sphere at about 2.5 s"
+description: "Ch. IV trajectory [72,0,72,0,72,45] -> [45,45,45,-45,45,45] deg in 5 s, joint control; segment 2 strikes a rigid sphere at about 2.5 s, the SMD detector finds and locates it"
 robot: bajo3seg
 units: mm
 angles: deg
@@ -32,3 +34,11 @@ trajectory:
   to: [45, 45, 45, -45, 45, 45]
   start: 0
   duration: 5
+sensing:
+  collision:
+    enabled: true
+    detectors: smd
+    reaction: none
+checks:
+  - {metric: smd.detected.seg2, op: "==", limit: 1}
+  - {metric: smd.false_alarms, op: "==", limit: 0}

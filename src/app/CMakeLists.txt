@@ -11,8 +11,8 @@ tendril_layer(app
     report.cpp
     report_figure.cpp
     scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_master_data.cpp
-    runner.cpp master_source.cpp simulation.cpp control_metrics.cpp
+    runner.cpp master_source.cpp simulation.cpp control_metrics.cpp collision_monitor.cpp collision_trial.cpp
     ${TENDRIL_REPORT_BUNDLE_CPP}
-  DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::hal tendril::sim
+  DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::sensing tendril::hal tendril::sim
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)
 target_include_directories(tendril_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,9 +3,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
@@ -16,6 +18,7 @@
 #include <thread>
 
 #include "control_metrics.hpp"
+#include "collision_monitor.hpp"
 #include "tendril/app/loop.hpp"
 #include "tendril/app/report.hpp"
 #include "tendril/kinematics/from_pose.hpp"
@@ -100,7 +103,8 @@ std::string Recorder::csv() const {
 
 // ---- Loop --------------------------------------------------------------------------------
 
-Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
+Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
+           const sensing::CollisionOptions* collision_options)
     : sc_(sc), robot_(robot), sim_(sim), hw_(sim.robot()), ws_(robot), ws_meas_(robot) {
   n_ = robot.num_psi();
   m_ = robot.num_q();
@@ -117,7 +121,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   div_master_ = divisor(r.joint, r.master, "master");
   div_record_ = divisor(r.joint, r.record, "record");
   div_replay_ = divisor(r.joint, r.replay, "replay");
-  divisor(r.joint, r.force, "force");
+  div_force_ = divisor(r.joint, r.force, "force");
   if (!(sc.duration > 0.0)) throw InputError("duration: must be positive");
   num_ticks_ = static_cast<int>(std::llround(sc.duration * r.joint));
 
@@ -133,6 +137,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   lo_ = robot.psi_min();
   hi_ = robot.psi_max();
   psi_next_ = VecX::Zero(n_);
+  psi_dot_cmd_ = VecX::Zero(n_);
   q_prev_ = VecX::Zero(m_);
   measured_ = Eigen::Matrix<bool, Eigen::Dynamic, 1>::Constant(n_, false);
 
@@ -265,6 +270,9 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   c_ori_err_ = rec_.add_column("tip.orientation_error", "rad");
   c_contact_ = rec_.add_column("contacts", "");
   c_residual_ = rec_.add_column("plant.residual", "");
+  if (sc.sensing.collision.enabled) {
+    collision_ = std::make_unique<CollisionMonitor>(sc, robot, hw_, rec_, collision_options);
+  }
   rec_.reserve_rows(num_ticks_ / div_record_ + 2);
 
   // Replay buffers.
@@ -280,7 +288,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim)
   frame_points_.assign(static_cast<size_t>(max_frames) * static_cast<size_t>(points_per_frame_), Vec3::Zero());
   frame_target_.assign(static_cast<size_t>(max_frames), Pose{});
   frame_has_target_.assign(static_cast<size_t>(max_frames), false);
-  frame_contacts_.reserve(static_cast<size_t>(max_frames) * 4);
+  frame_contacts_.reserve(static_cast<size_t>(max_frames) * static_cast<size_t>(4 + nseg_));
   events_.reserve(4096);
   first_contact_time_.assign(static_cast<size_t>(nseg_), kNaN);
   first_contact_sigma_.assign(static_cast<size_t>(nseg_), kNaN);
@@ -395,6 +403,8 @@ void Loop::tick(int k) {
     psi_cmd_ = psi_d_;
     if (k % div_tracker_ == 0) measure_configuration();
   }
+  psi_dot_cmd_ = psi_dot_d_;
+  if (collision_) collision_->apply_reaction(psi_cmd_, psi_dot_cmd_);  // stop / hold (Ch. IV)
   q_cmd_ = kinematics::inverse_position(robot_, ws_, psi_cmd_);
   if (mapping_) {  // actuator speed of the resolved rates (compensation excluded)
     if (k > 0) max_joint_speed_ = std::max(max_joint_speed_, (q_cmd_ - q_prev_).cwiseAbs().maxCoeff() / dt_);
@@ -415,6 +425,15 @@ void Loop::tick(int k) {
   hw_.write(t, dt_);
   sim_.step(dt_);
   hw_.read(t + dt_, dt_);
+  if (collision_) {
+    if ((k + 1) % div_tracker_ == 0) collision_->tracker_sample(t + dt_, psi_cmd_, psi_dot_cmd_, hw_);
+    if ((k + 1) % div_force_ == 0) collision_->force_sample(t + dt_, psi_cmd_, hw_);
+    const auto& ev = collision_->detector().events();
+    for (; collision_events_seen_ < ev.size(); ++collision_events_seen_) {
+      const sensing::CollisionEvent& e = ev[collision_events_seen_];
+      event(e.t, sensing::event_kind_name(e.kind), e.segment);
+    }
+  }
   if ((k + 1) % div_record_ == 0) record(t + dt_);
   if ((k + 1) % div_replay_ == 0) capture_frame(t + dt_);
 }
@@ -479,6 +498,7 @@ void Loop::record(double t) {
   row[c_ori_err_] = math::rotation_angle(X_des.R.transpose() * truth_.X_W_tip.R);
   row[c_contact_] = static_cast<double>(truth_.contacts.size());
   row[c_residual_] = truth_.residual;
+  if (collision_) collision_->record(row, truth_);
 }
 
 void Loop::capture_frame(double t) {
@@ -500,6 +520,14 @@ void Loop::capture_frame(double t) {
   for (const PlantTruth::Contact& c : truth_.contacts) {
     if (frame_contacts_.size() < frame_contacts_.capacity()) {
       frame_contacts_.push_back({frames_, c.segment, c.p_W, c.f_W});
+    }
+  }
+  if (collision_) {
+    std::array<CollisionMonitor::Estimated, sensing::kMaxReactionSegments> est;
+    const int ne = collision_->estimated_contacts(psi_cmd_, est.data(), static_cast<int>(est.size()));
+    for (int i = 0; i < ne && frame_contacts_.size() < frame_contacts_.capacity(); ++i) {
+      const CollisionMonitor::Estimated& e = est[static_cast<size_t>(i)];
+      frame_contacts_.push_back({frames_, e.segment, e.p_W, Vec3::Zero(), true, e.sigma, e.sigma_std});
     }
   }
   ++frames_;
@@ -586,6 +614,7 @@ RunResult Loop::finish() const {
     for (int r = 0; r < rows; ++r) q_min = std::min(q_min, rec_.at(r, c_psi_true_ + qi));
     if (q_min < 1e300) M["vf.insertion_min_mm"] = q_min * 1e3;
   }
+  if (collision_) collision_->metrics(rec_, M);
   M["plant.max_residual"] = max_residual_;
   M["plant.failures"] = plant_failures_;
   M["runner.command_rejections"] = command_rejections_;
@@ -651,8 +680,16 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
       if (c.frame != f) continue;
       ReportContact rc;
       rc.p_W = c.p;
-      rc.f_W = c.f;
-      rc.label = (c.segment >= 0 && c.segment < nseg_ ? robot_.stage(robot_.segment_stages()[static_cast<size_t>(c.segment)]).name : std::string("body")) + " (plant)";
+      const std::string seg = c.segment >= 0 && c.segment < nseg_ ? robot_.stage(robot_.segment_stages()[static_cast<size_t>(c.segment)]).name : std::string("body");
+      if (c.estimated) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " (estimated, sigma %.1f +- %.1f mm)", c.sigma * 1e3, c.sigma_std * 1e3);
+        rc.label = seg + buf;
+        rc.estimated = true;
+      } else {
+        rc.f_W = c.f;
+        rc.label = seg + " (plant)";
+      }
       fr.contacts.push_back(rc);
     }
     data.frames.push_back(std::move(fr));
@@ -739,6 +776,7 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
     for (int i = 0; i < m_; ++i) p.series.push_back(series(c_effort_ + i, 1.0, robot_.q_names()[static_cast<size_t>(i)], "N"));
     data.plots.push_back(std::move(p));
   }
+  if (collision_) collision_->report(rec_, res.metrics, data);
   data.metrics = res.metrics;
   for (const CheckResult& c : res.checks) data.checks.push_back({c.name, c.ok, c.value, c.limit});
   data.scenario_yaml = sc_.text;

@@ -70,7 +70,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
   static const std::map<std::string, std::vector<std::string>> maps = {
       {"",
        {"name", "description", "robot", "duration", "seed", "units", "angles", "rates",
-        "environment", "plant", "controller", "trajectory", "master", "metrics", "checks"}},
+        "environment", "plant", "controller", "trajectory", "master", "sensing", "metrics",
+        "checks"}},
       {"rates", {"joint", "config", "tracker", "force", "master", "record", "replay"}},
       {"environment", {"obstacles"}},
       {"environment.obstacles[]",
@@ -99,6 +100,12 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
         "fixed_orientation"}},
       {"master.targets[]", {"position", "rpy", "rotation"}},
       {"checks[]", {"name", "metric", "op", "limit"}},
+      {"sensing", {"collision"}},
+      {"sensing.collision",
+       {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
+        "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "locate", "reaction",
+        "stop_affected", "rearm_s", "jfd"}},
+      {"sensing.collision.jfd", {"xi_floor", "friction_fraction", "alpha", "window_q"}},
   };
   return maps;
 }
@@ -683,6 +690,60 @@ void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
   }
 }
 
+int read_count(const Context& c, const Field& f, int min, int max) {
+  const double v = read_number(c, f);
+  if (v != std::floor(v) || v < min || v > max) {
+    fail(c, f, "must be a whole number from " + std::to_string(min) + " to " +
+                   std::to_string(max) + " (got " + f.node.Scalar() + ")");
+  }
+  return static_cast<int>(v);
+}
+
+void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSpec& k,
+                  bool reaction_given) {
+  const MapReader m(c, f, allowed_keys("sensing"));
+  const auto cf = m.optional("collision");
+  if (!cf) return;
+  const MapReader cm(c, *cf, allowed_keys("sensing.collision"));
+  CollisionSpec& o = s.collision;
+  if (const auto x = cm.optional("enabled")) o.enabled = read_bool(c, *x);
+  if (const auto x = cm.optional("detectors"))
+    o.detectors = read_choice(c, *x, "detectors", {"smd", "jfd", "both", "either"});
+  if (const auto x = cm.optional("threshold"))
+    o.threshold = read_choice(c, *x, "threshold", {"adaptive", "fixed"});
+  if (const auto x = cm.optional("window_q")) o.window_q = read_count(c, *x, 1, 1000);
+  if (const auto x = cm.optional("filter_window")) {
+    o.filter_window = read_count(c, *x, 3, 127);
+    if (o.filter_window % 2 == 0) fail(c, *x, "must be odd (got " + x->node.Scalar() + ")");
+  }
+  if (const auto x = cm.optional("epsilon")) o.epsilon = read_length(c, *x, Sign::kPositive);
+  if (const auto x = cm.optional("epsilon_floor"))
+    o.epsilon_floor = read_length(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("epsilon_gain"))
+    o.epsilon_gain = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("zeta")) o.zeta = read_angle(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("baseline_time"))
+    o.baseline_time = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
+  if (const auto x = cm.optional("stop_affected")) o.stop_affected = read_bool(c, *x);
+  if (const auto x = cm.optional("rearm_s")) o.rearm_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("reaction")) {
+    const std::string r = read_choice(c, *x, "reaction", {"none", "stop_segments", "hold"});
+    if (reaction_given && r != k.reaction) {
+      fail(c, *x, "contradicts controller.reaction '" + k.reaction + "' (give it once)");
+    }
+    k.reaction = r;
+  }
+  if (const auto j = cm.optional("jfd")) {
+    const MapReader jm(c, *j, allowed_keys("sensing.collision.jfd"));
+    if (const auto x = jm.optional("xi_floor")) o.jfd_xi_floor = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = jm.optional("friction_fraction"))
+      o.jfd_friction_fraction = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = jm.optional("alpha")) o.jfd_alpha = read_si(c, *x, Sign::kPositive);
+    if (const auto x = jm.optional("window_q")) o.jfd_window_q = read_count(c, *x, 1, 1000);
+  }
+}
+
 void read_trajectory(const Context& c, const Field& f, const model::Robot& robot,
                      TrajectorySpec& t) {
   const MapReader m(c, f, allowed_keys("trajectory"));
@@ -1130,6 +1191,12 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
     s.trajectory.from = robot.psi_home();
   }
   if (const auto x = top.optional("master")) read_master(c, *x, s.master);
+  if (const auto x = top.optional("sensing")) {
+    const auto ctrl = top.optional("controller");
+    const YAML::Node ctrl_node = ctrl ? ctrl->node : YAML::Node();
+    const bool reaction_given = ctrl_node.IsMap() && ctrl_node["reaction"].IsDefined();
+    read_sensing(c, *x, s.sensing, s.controller, reaction_given);
+  }
   if (s.controller.type == "teleop" && s.master.type == "none") {
     const auto x = top.optional("controller");
     fail(c, *x, "type teleop needs a master (master.type csv or targets)");
@@ -1302,6 +1369,29 @@ std::string scenario_to_yaml(const Scenario& s) {
   e << YAML::EndMap;
   kv(e, "reaction", k.reaction);
   e << YAML::EndMap;
+
+  const CollisionSpec& cs = s.sensing.collision;
+  e << YAML::Key << "sensing" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "collision" << YAML::Value << YAML::BeginMap;
+  kv(e, "enabled", cs.enabled);
+  kv(e, "detectors", cs.detectors);
+  kv(e, "threshold", cs.threshold);
+  kv(e, "window_q", cs.window_q);
+  kv(e, "filter_window", cs.filter_window);
+  kn(e, "epsilon", cs.epsilon);
+  kn(e, "epsilon_floor", cs.epsilon_floor);
+  kn(e, "epsilon_gain", cs.epsilon_gain);
+  kn(e, "zeta", cs.zeta);
+  kn(e, "baseline_time", cs.baseline_time);
+  kv(e, "locate", cs.locate);
+  kv(e, "stop_affected", cs.stop_affected);
+  kn(e, "rearm_s", cs.rearm_s);
+  e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
+  kn(e, "xi_floor", cs.jfd_xi_floor);
+  kn(e, "friction_fraction", cs.jfd_friction_fraction);
+  kn(e, "alpha", cs.jfd_alpha);
+  kv(e, "window_q", cs.jfd_window_q);
+  e << YAML::EndMap << YAML::EndMap << YAML::EndMap;
 
   const TrajectorySpec& t = s.trajectory;
   e << YAML::Key << "trajectory" << YAML::Value << YAML::BeginMap;

@@ -38,3 +38,5 @@ tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::
 # Ch. III / VI control experiments on the plant (issue 6): CSC phase lag, quintic, disturbance,
 # telemanipulation and the resectoscope fixture.
 tendril_test(app_control_scenarios_test SOURCES control_scenarios_test.cpp DEPS tendril::app LABEL scenario)
+
+tendril_test(app_collision_runner_test SOURCES collision_runner_test.cpp DEPS tendril::app tendril::kinematics tendril::model)

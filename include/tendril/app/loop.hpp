@@ -14,6 +14,7 @@
 #include "tendril/control/redundancy.hpp"
 #include "tendril/control/teleop.hpp"
 #include "tendril/kinematics/chain.hpp"
+#include "tendril/sensing/collision.hpp"
 #include "tendril/statics/workspace.hpp"
 
 namespace tendril::app {
@@ -59,10 +60,15 @@ class Recorder {
   int rows_ = 0, capacity_ = 0;
 };
 
+class CollisionMonitor;  // online collision detection (sensing.collision), src/app
+
 /// One run in progress: set up from a scenario, advanced by tick(), finished by finish().
 class Loop {
  public:
-  Loop(const Scenario& scenario, const model::Robot& robot, Simulation& sim);
+  /// collision_options replaces the detector options the scenario's sensing.collision section
+  /// gives (when that section enables detection); nullptr: the scenario's.
+  Loop(const Scenario& scenario, const model::Robot& robot, Simulation& sim,
+       const sensing::CollisionOptions* collision_options = nullptr);
   ~Loop();
 
   int num_ticks() const { return num_ticks_; }
@@ -74,6 +80,8 @@ class Loop {
   /// Metrics, checks and the report data of the run so far.
   RunResult finish() const;
   const Recorder& recorder() const { return rec_; }
+  /// The online collision detector, or nullptr when the scenario does not enable it.
+  const CollisionMonitor* collision() const { return collision_.get(); }
   /// Report of the run (replay frames, plots, metrics); see report.hpp.
   void fill_report(ReportData& data, const RunResult& result) const;
 
@@ -133,13 +141,24 @@ class Loop {
   int points_per_frame_ = 0;
   std::vector<Pose> frame_target_;
   std::vector<bool> frame_has_target_;
-  struct FrameContact { int frame; int segment; Vec3 p; Vec3 f; };
+  struct FrameContact {
+    int frame;
+    int segment;
+    Vec3 p;
+    Vec3 f;
+    bool estimated = false;  ///< the detector's estimate (then sigma, sigma_std are set)
+    double sigma = 0.0, sigma_std = 0.0;
+  };
   std::vector<FrameContact> frame_contacts_;
   int frames_ = 0;
 
   struct Event { double t; const char* what; int segment; };
   std::vector<Event> events_;
   std::vector<double> first_contact_time_, first_contact_sigma_;
+  std::unique_ptr<CollisionMonitor> collision_;
+  VecX psi_dot_cmd_;
+  size_t collision_events_seen_ = 0;
+  int div_force_ = 5;
   int command_rejections_ = 0, plant_failures_ = 0;
   double max_residual_ = 0.0;
 };

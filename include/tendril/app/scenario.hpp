@@ -129,6 +129,35 @@ struct ControllerSpec {
   std::string reaction = "none";
 };
 
+/// Online collision detection (Ch. IV, sensing layer) in the runner: the detectors, their
+/// thresholds and what to do on a detection (docs/sensing.md, docs/scenarios.md). The reaction
+/// itself is ControllerSpec::reaction (`controller.reaction` or `sensing.collision.reaction`).
+struct CollisionSpec {
+  bool enabled = false;
+  std::string detectors = "smd";    ///< smd | jfd | both | either
+  std::string threshold = "adaptive";  ///< adaptive | fixed (the SMD's epsilon)
+  int window_q = 12;                ///< Q of IV.17 [samples]
+  int filter_window = 63;           ///< Savitzky-Golay window of the pose rate [samples, odd]
+  double epsilon = 3.0e-3;          ///< fixed epsilon [m]
+  double epsilon_floor = 1.0e-3;    ///< adaptive: epsilon_0 [m]
+  double epsilon_gain = 3.5;        ///< adaptive: multiplier of the propagated jitter RMS
+  double zeta = 0.0;                ///< gate on the model |w| [rad/s]; 0: the IV.15 bound
+  double baseline_time = 2.0;       ///< forgetting time of the SMD bias baseline [s]; 0: off
+  bool locate = true;               ///< Algorithm 5 on segments in contact
+  bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
+  /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
+  double rearm_s = 0.0;
+  // JFD (IV.1-IV.5)
+  double jfd_xi_floor = 2.0e-3;     ///< [N m]
+  double jfd_friction_fraction = 0.1;
+  double jfd_alpha = 2.0;
+  int jfd_window_q = 12;            ///< [samples]
+};
+
+struct SensingSpec {
+  CollisionSpec collision;
+};
+
 /// A check: a metric against a limit.
 struct CheckSpec {
   std::string name;      ///< defaults to "<metric> <op> <limit>"
@@ -151,6 +180,7 @@ struct Scenario {
   ControllerSpec controller;
   TrajectorySpec trajectory;
   MasterSpec master;
+  SensingSpec sensing;
   std::vector<std::string> metrics;  ///< metric groups to compute (empty: defaults)
   std::vector<CheckSpec> checks;
 };

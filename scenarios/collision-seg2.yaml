@@ -1,0 +1,41 @@
+# Single contact on segment 2 (Ch. IV, Fig. IV.7). Sphere placement (constant-curvature kinematics,
+# checked in tests/app/collision_scenarios_test.cpp): at t = 2.5 s the body of segment 2 at disk d3
+# (sigma = 3/7 L2) reaches the sphere surface moving at 10 mm/s; segments 1 and 3 stay clear of it.
+# The distal contact deflects segment 1 too: if segment 1 is detected, it is after segment 2
+# (role "affected"). No reaction.
+name: collision-seg2
+description: "Ch. IV trajectory, joint control, online SMD: a rigid sphere meets disk d3 of segment 2 at about 2.5 s"
+robot: bajo3seg
+units: mm
+angles: deg
+duration: 6
+seed: 1
+environment:
+  obstacles:
+    - type: sphere
+      name: sphere-seg2
+      center: [29.4, -17.9, 60.1]
+      radius: 8
+      stiffness: 0      # rigid
+controller:
+  type: joint
+  compensation: true
+trajectory:
+  type: quintic
+  # Psi order of bajo3seg: seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta
+  from: [72, 0, 72, 0, 72, 45]
+  to: [45, 45, 45, -45, 45, 45]
+  start: 0
+  duration: 5
+sensing:
+  collision:
+    enabled: true
+    detectors: smd
+    reaction: none
+checks:
+  - {metric: smd.detected.seg2, op: "==", limit: 1}
+  - {metric: smd.false_alarms, op: "==", limit: 0}
+  - {metric: smd.detect_latency_s.seg2, op: "<=", limit: 0.6}
+  - {metric: collision.role.seg2, op: "==", limit: 1}
+  - {metric: smd.detected.seg3, op: "==", limit: 0}
+  - {metric: collision.contact_segments, op: "==", limit: 1}
