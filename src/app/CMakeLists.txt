@@ -12,6 +12,9 @@ tendril_layer(app
     report_figure.cpp
     scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_master_data.cpp
     runner.cpp master_source.cpp simulation.cpp control_metrics.cpp collision_monitor.cpp collision_trial.cpp
+    app_util.cpp experiment.cpp
+    force_control.cpp experiments/force_regulation.cpp experiments/csc_control.cpp
+    experiments/collision_common.cpp experiments/collision_stats.cpp experiments/contact_estimation.cpp
     ${TENDRIL_REPORT_BUNDLE_CPP}
   DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::sensing tendril::hal tendril::sim
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)

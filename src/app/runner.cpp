@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "control_metrics.hpp"
+#include "app_util.hpp"
 #include "collision_monitor.hpp"
 #include "tendril/app/loop.hpp"
 #include "tendril/app/report.hpp"
@@ -49,12 +50,10 @@ bool is_angle_name(const std::string& n) {
   return n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma");
 }
 
-std::string shortest(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
+using detail::check_passes;
+using detail::shortest;
+using detail::timestamp;
+using detail::write_text;
 
 }  // namespace
 
@@ -633,10 +632,7 @@ RunResult Loop::finish() const {
     cr.limit = c.limit;
     const auto it = M.find(c.metric);
     cr.value = it == M.end() ? kNaN : it->second;
-    const double v = cr.value;
-    cr.ok = std::isfinite(v) && ((c.op == "<=" && v <= c.limit) || (c.op == ">=" && v >= c.limit) ||
-                                 (c.op == "<" && v < c.limit) || (c.op == ">" && v > c.limit) ||
-                                 (c.op == "==" && v == c.limit));
+    cr.ok = check_passes(c.op, cr.value, c.limit);
     res.checks.push_back(cr);
   }
   for (const Event& e : events_) {
@@ -785,22 +781,6 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
 // ---- Running -----------------------------------------------------------------------------
 
 namespace {
-
-std::string timestamp() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
-  return buf;
-}
-
-void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream f(p, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f) throw std::runtime_error("cannot write " + p.string());
-}
 
 class Progress {
  public:

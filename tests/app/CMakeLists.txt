@@ -40,3 +40,5 @@ tendril_test(app_runner_test SOURCES runner_test.cpp DEPS tendril::app tendril::
 tendril_test(app_control_scenarios_test SOURCES control_scenarios_test.cpp DEPS tendril::app LABEL scenario)
 
 tendril_test(app_collision_runner_test SOURCES collision_runner_test.cpp DEPS tendril::app tendril::kinematics tendril::model)
+
+tendril_test(app_experiment_test SOURCES experiment_test.cpp DEPS tendril::app nlohmann_json::nlohmann_json)

@@ -1,0 +1,44 @@
+#include "app_util.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+
+namespace tendril::app::detail {
+
+std::string shortest(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
+void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream f(p, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f) throw std::runtime_error("cannot write " + p.string());
+}
+
+bool check_passes(const std::string& op, double v, double limit) {
+  if (!std::isfinite(v)) return false;
+  if (op == "<=") return v <= limit;
+  if (op == ">=") return v >= limit;
+  if (op == "<") return v < limit;
+  if (op == ">") return v > limit;
+  if (op == "==") return v == limit;
+  return false;
+}
+
+}  // namespace tendril::app::detail

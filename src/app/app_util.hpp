@@ -1,0 +1,21 @@
+#pragma once
+// Helpers shared by the runner and the experiments (not installed).
+
+#include <filesystem>
+#include <string>
+
+namespace tendril::app::detail {
+
+/// The shortest decimal text that reads back as exactly v ("nan" for a non-finite v).
+std::string shortest(double v);
+
+/// UTC time stamp for default folder names: YYYYmmdd-HHMMSS.
+std::string timestamp();
+
+/// Writes text to p; throws std::runtime_error naming p when the file system refuses.
+void write_text(const std::filesystem::path& p, const std::string& text);
+
+/// Whether `value op limit` holds (op: <= >= < > ==); a non-finite value never passes.
+bool check_passes(const std::string& op, double value, double limit);
+
+}  // namespace tendril::app::detail
