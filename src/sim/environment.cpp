@@ -203,6 +203,8 @@ bool Obstacle::is_valid(std::string* why) const {
     return fail("axis must be a unit vector");
   }
   if (kind == ObstacleKind::kStraightTube && !(length > 0.0)) return fail("length must be positive");
+  if (!(mu >= 0.0) || !std::isfinite(mu)) return fail("mu (contact friction) must be >= 0");
+  if (!(retract >= 0.0) || !std::isfinite(retract)) return fail("retract must be >= 0");
   if (kind == ObstacleKind::kCurvedTube) {
     if (!(bend_radius > radius)) return fail("bend_radius must exceed the tube radius");
     if (!(bend_angle > 0.0 && bend_angle < 6.283185307179586)) {
@@ -212,7 +214,8 @@ bool Obstacle::is_valid(std::string* why) const {
   return true;
 }
 
-double obstacle_gap(const Obstacle& o, const Vec3& p, double rho, Vec3& normal) {
+namespace {
+double geometric_gap(const Obstacle& o, const Vec3& p, double rho, Vec3& normal) {
   switch (o.kind) {
     case ObstacleKind::kSphere: {
       const double d = away_from(p, o.center, Vec3::UnitZ(), normal);
@@ -280,6 +283,16 @@ double obstacle_gap(const Obstacle& o, const Vec3& p, double rho, Vec3& normal) 
   return kInf;
 }
 
+}  // namespace
+
+double obstacle_gap(const Obstacle& o, const Vec3& p, double rho, Vec3& normal) {
+  if (!o.present) {  // scheduled and absent now
+    normal = Vec3::UnitZ();
+    return kInf;
+  }
+  return geometric_gap(o, p, rho, normal) + o.retract;
+}
+
 double obstacle_stiffness(const Obstacle& o, const Vec3& p_W) {
   if (!o.soft()) return 0.0;
   if (o.inclusion_stiffness <= 0.0) return o.stiffness;
@@ -311,14 +324,15 @@ Vec3 sphere_contact_force(const std::vector<Obstacle>& obstacles, const Vec3& p_
     Vec3 n;
     const double g = obstacle_gap(o, p_W, radius, n);
     g_min = std::min(g_min, g);
+    if (!o.present) continue;
     if (o.kind == ObstacleKind::kDiamondBlock) {
       // The sphere presses on the block and on the extrusion each by its own overlap, so the
       // force stays continuous across the concave seam where the nearest feature flips.
       const Vec3 p_T = o.X_WT.R.transpose() * (p_W - o.X_WT.p);
       Vec3 n_T;
-      const double gb = box_distance(o, p_T, n_T) - radius;
+      const double gb = box_distance(o, p_T, n_T) - radius + o.retract;
       add(o, gb, o.X_WT.R * n_T);
-      const double gd = diamond_distance(o, p_T, n_T) - radius;
+      const double gd = diamond_distance(o, p_T, n_T) - radius + o.retract;
       add(o, gd, o.X_WT.R * n_T);
       continue;
     }

@@ -74,16 +74,6 @@ double inf_norm(const double* r, int n) {
   return std::isfinite(m) ? m : std::numeric_limits<double>::infinity();
 }
 
-// The gap of an obstacle with its scheduling state: an absent obstacle has none, an appearing
-// one is still retracted by `retract`.
-double scheduled_gap(const Obstacle& ob, const Vec3& p, double rho, Vec3& normal) {
-  if (!ob.present) {
-    normal = Vec3::UnitZ();
-    return std::numeric_limits<double>::infinity();
-  }
-  return obstacle_gap(ob, p, rho, normal) + ob.retract;
-}
-
 double sq_norm(const double* r, int n) {
   double m = 0.0;
   for (int i = 0; i < n; ++i) m += r[i] * r[i];
@@ -715,7 +705,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
         ce.p = p;
         ce.t = (R * v).normalized();
         const Obstacle& ob = (*in.obstacles)[static_cast<size_t>(state_.contact_obstacle[static_cast<size_t>(k)])];
-        ce.gap = scheduled_gap(ob, p, sg.body_radius, ce.normal);
+        ce.gap = obstacle_gap(ob, p, sg.body_radius, ce.normal);
         if (!std::isfinite(ce.gap)) ce.gap = 1.0;
         const int slot = contact_slot(k);
         Vec3 F = ce.normal * x[slot];
@@ -1100,7 +1090,7 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
     for (int j = 0; j < nn; ++j) {
       const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[static_cast<size_t>(j)])];
       const double rho = segments_[static_cast<size_t>(seg)].body_radius;
-      const double g = scheduled_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
+      const double g = obstacle_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
       (void)g_prev;
       (void)g_cur;
       if (!(g < best)) continue;

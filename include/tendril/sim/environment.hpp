@@ -87,7 +87,8 @@ struct Obstacle {
 /// Signed gap between a body cross-section (centre p_W, radius body_radius) and an obstacle:
 /// > 0 free, < 0 penetrating [m]. normal_W receives the unit direction in which the obstacle
 /// pushes the body (the gap grows fastest along it). An obstacle that does not apply here
-/// (outside a tube's span) returns +infinity.
+/// (outside a tube's span) returns +infinity, and so does an absent one (`present` false); the
+/// gap includes `retract`.
 double obstacle_gap(const Obstacle& obstacle, const Vec3& p_W, double body_radius, Vec3& normal_W);
 
 /// Surface stiffness [N/m] of a soft obstacle at a point p_W near its surface (the stiffness
