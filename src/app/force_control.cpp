@@ -263,25 +263,31 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
       r.f_est.push_back(-w_s.head<3>().dot(d));
     }
   }
-  // Metrics of the step response.
+  // Metrics of the step response: steady state over the settle window; rise time from 10 % to
+  // 90 % of that final value (the usual definition; the offset from the reference is the sse).
   const double inf = std::numeric_limits<double>::infinity();
-  double t10 = inf, t90 = inf;
   double sum_t = 0.0, sum_e = 0.0;
   int cnt = 0;
   for (size_t i = 0; i < r.time.size(); ++i) {
-    if (r.time[i] < o.step_time) continue;
-    if (t10 == inf && r.f_true[i] >= 0.1 * o.force) t10 = r.time[i];
-    if (t90 == inf && r.f_true[i] >= 0.9 * o.force) t90 = r.time[i];
     if (r.time[i] >= o.duration - o.settle_window) {
       sum_t += r.f_true[i];
       sum_e += r.f_est[i];
       ++cnt;
     }
   }
-  r.rise_time = (t90 < inf && t10 < inf) ? t90 - t10 : inf;
-  r.overshoot = o.force > 0.0 ? std::max(0.0, (peak - o.force) / o.force) : 0.0;
   r.steady_true = cnt ? sum_t / cnt : 0.0;
   r.steady_est = cnt ? sum_e / cnt : 0.0;
+  double t10 = inf, t90 = inf;
+  const double f_final = r.steady_true;
+  if (f_final > 0.0) {
+    for (size_t i = 0; i < r.time.size(); ++i) {
+      if (r.time[i] < o.step_time) continue;
+      if (t10 == inf && r.f_true[i] >= 0.1 * f_final) t10 = r.time[i];
+      if (t90 == inf && r.f_true[i] >= 0.9 * f_final) t90 = r.time[i];
+    }
+  }
+  r.rise_time = (t90 < inf && t10 < inf) ? t90 - t10 : inf;
+  r.overshoot = f_final > 0.0 ? std::max(0.0, (peak - f_final) / f_final) : 0.0;
   r.sse = std::abs(r.steady_true - o.force);
   r.estimate_error = std::abs(r.steady_est - r.steady_true);
   return r;

@@ -83,8 +83,8 @@ struct ForceTrialResult {
   std::vector<double> f_ref;    ///< reference pressing force [N] (magnitude along the direction)
   std::vector<double> f_true;   ///< plant's contact force on the probe along it [N]
   std::vector<double> f_est;    ///< fed-back force along it [N] (estimator or sensor)
-  double rise_time = 0.0;       ///< 10 % -> 90 % of the step, true force [s] (inf: not reached)
-  double overshoot = 0.0;       ///< (max true - force) / force after the step, >= 0
+  double rise_time = 0.0;       ///< 10 % -> 90 % of the final true force [s] (inf: not reached)
+  double overshoot = 0.0;       ///< (max true - final) / final after the step, >= 0
   double steady_true = 0.0;     ///< mean true force over the settle window [N]
   double steady_est = 0.0;      ///< mean fed-back force over the settle window [N]
   double sse = 0.0;             ///< |steady_true - force| [N]

@@ -1,0 +1,100 @@
+// Force regulation on the plant (Ch. V): the workspace-scan calibration and force steps with the
+// hybrid controller against a soft block. Short runs; label `scenario`.
+
+#include "tendril/app/force_control.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tendril/model/error.hpp"
+#include "tendril/model/loader.hpp"
+
+namespace tendril::app {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kGram = 9.80665e-3;
+
+VecX start(const model::Robot& robot, double theta_deg) {
+  VecX psi = robot.psi_home();
+  psi[robot.psi_index("insertion")] = 0.01;
+  psi[robot.psi_index("seg1.theta")] = theta_deg * kDeg;
+  psi[robot.psi_index("seg1.delta")] = 0.0;
+  return psi;
+}
+
+CalibrationScanResult narrow_scan(const model::Robot& robot) {
+  CalibrationScanOptions s;
+  s.delta_min = -5.0 * kDeg;
+  s.delta_max = 5.0 * kDeg;
+  s.sweep_time = 2.0;
+  s.psi_base = start(robot, 90.0);
+  return calibrate_uncertainty_table(robot, sim::PlantOptions{}, s, 11);
+}
+
+TEST(ForceRegulation, TipSensorFeedbackSettlesOnTheStep) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  ForceTrialOptions o;
+  o.psi0 = start(robot, 60.0);
+  o.force = 10.0 * kGram;
+  o.source = control::WrenchSource::kSensor;
+  o.duration = 2.5;
+  const ForceTrialResult r = run_force_trial(robot, o, 3);
+  EXPECT_LT(r.sse, 0.5 * kGram);
+  EXPECT_LT(r.rise_time, 1.2);
+  EXPECT_LT(r.overshoot, 0.3);
+  EXPECT_FALSE(r.contact_lost);
+  EXPECT_EQ(r.plant_failures, 0);
+  // Before the step the probe only touches the block.
+  EXPECT_LT(std::abs(r.f_true.front()), 0.2 * kGram);
+}
+
+TEST(ForceRegulation, CalibratedTableReducesTheEstimatorError) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const CalibrationScanResult cal = narrow_scan(robot);
+  EXPECT_GT(cal.samples, 1000);
+  ForceTrialOptions o;
+  o.psi0 = start(robot, 40.0);
+  o.force = 10.0 * kGram;
+  o.duration = 2.5;
+  const ForceTrialResult bare = run_force_trial(robot, o, 5);
+  o.table = &cal.table;
+  const ForceTrialResult lut = run_force_trial(robot, o, 5);
+  // The loop regulates what it senses: the estimate settles on the reference either way.
+  EXPECT_LT(std::abs(lut.steady_est - o.force), 0.5 * kGram);
+  EXPECT_LT(lut.sse, 0.6 * bare.sse) << "bare " << bare.sse / kGram << " g, table " << lut.sse / kGram << " g";
+  EXPECT_LT(lut.estimate_error, 0.6 * bare.estimate_error);
+  EXPECT_FALSE(lut.contact_lost);
+  RecordProperty("sse_bare_g", std::to_string(bare.sse / kGram));
+  RecordProperty("sse_table_g", std::to_string(lut.sse / kGram));
+}
+
+TEST(CalibrationScan, FrictionMakesTheTwoDirectionsDiffer) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const CalibrationScanResult cal = narrow_scan(robot);
+  VecX bend(3), straighten(3);
+  cal.table.lookup(statics::MotionDirection::kBending, 30.0 * kDeg, 0.0, bend);
+  cal.table.lookup(statics::MotionDirection::kStraightening, 30.0 * kDeg, 0.0, straighten);
+  EXPECT_GT((bend - straighten).cwiseAbs().maxCoeff(), 0.05) << bend.transpose() << " / " << straighten.transpose();
+  EXPECT_TRUE(bend.allFinite() && straighten.allFinite());
+}
+
+TEST(ForceRegulation, BadOptionsAreRejected) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  ForceTrialOptions o;
+  o.psi0 = VecX::Zero(2);
+  EXPECT_THROW(run_force_trial(robot, o, 1), InputError);
+  o.psi0 = start(robot, 60.0);
+  o.push_direction = Vec3::Zero();
+  EXPECT_THROW(run_force_trial(robot, o, 1), InputError);
+  o.push_direction = Vec3::UnitX();
+  o.block_stiffness = -1.0;
+  EXPECT_THROW(run_force_trial(robot, o, 1), InputError);
+  CalibrationScanOptions s;
+  s.segment = "probe";
+  EXPECT_THROW(calibrate_uncertainty_table(robot, sim::PlantOptions{}, s, 1), InputError);
+}
+
+}  // namespace
+}  // namespace tendril::app
