@@ -15,3 +15,8 @@ trajectory:
   coordinate: seg1.theta
   amplitude: 10
   frequency: 0.5
+checks:
+  # Joint control alone (controller.type=joint, controller.compensation=false) lags 8.0 deg here;
+  # the figure of issue 6 is a cut of at least 30 %: 5.6 deg.
+  - {metric: phase_lag_deg.csc.seg1.theta.f0_5, op: "<=", limit: 5.6}
+  - {metric: phase_lag_deg.csc.seg1.theta.f0_5, op: ">=", limit: 0}

@@ -16,3 +16,12 @@ trajectory:
   to: [60, 15, 60, 30, 30, -30]
   start: 0.5
   duration: 5
+checks:
+  # With the CSC every coordinate within 0.5 deg RMS (the 3x comparison with joint control needs
+  # a second run: tendril experiment csc-quintic).
+  - {metric: rms_error_deg.csc.seg1.theta, op: "<=", limit: 0.5}
+  - {metric: rms_error_deg.csc.seg1.delta, op: "<=", limit: 0.5}
+  - {metric: rms_error_deg.csc.seg2.theta, op: "<=", limit: 0.5}
+  - {metric: rms_error_deg.csc.seg2.delta, op: "<=", limit: 0.5}
+  - {metric: rms_error_deg.csc.seg3.theta, op: "<=", limit: 0.5}
+  - {metric: rms_error_deg.csc.seg3.delta, op: "<=", limit: 0.5}

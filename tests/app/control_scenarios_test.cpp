@@ -36,9 +36,9 @@ void expect_checks_pass(const RunResult& r) {
 // Figure: the CSC cuts the phase lag of seg1.theta at 0.5 Hz by >= 30 % against joint control
 // alone (the joint loop without CSC or compensation, as in Ch. III).
 TEST(ControlScenarios, CscCutsThePhaseLagOfSeg1ThetaAtHalfAHertzByAThird) {
-  const RunResult csc = run("csc-phase-lag-seg1-theta", {"duration=5"});
+  const RunResult csc = run("csc-phase-lag-seg1-theta");
   const RunResult joint =
-      run("csc-phase-lag-seg1-theta", {"duration=5", "controller.type=joint", "controller.compensation=false"});
+      run("csc-phase-lag-seg1-theta", {"controller.type=joint", "controller.compensation=false"});
   expect_checks_pass(csc);
   const double lag_csc = metric(csc, "phase_lag_deg.csc.seg1.theta.f0_5");
   const double lag_joint = metric(joint, "phase_lag_deg.joint.seg1.theta.f0_5");
