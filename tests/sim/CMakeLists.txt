@@ -3,3 +3,4 @@ tendril_test(sim_contact_test SOURCES contact_test.cpp DEPS tendril::sim tendril
 tendril_test(sim_sensors_test SOURCES sensors_test.cpp DEPS tendril::sim)
 tendril_test(sim_plant_test SOURCES plant_test.cpp DEPS tendril::sim)
 tendril_test(sim_environment_test SOURCES environment_test.cpp DEPS tendril::sim tendril::kinematics)
+tendril_test(sim_scheduled_obstacles_test SOURCES scheduled_obstacles_test.cpp DEPS tendril::app tendril::model)
