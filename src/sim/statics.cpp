@@ -1312,11 +1312,16 @@ void StaticsSolver::finish(const StaticsInput& in) {
       state_.contact_friction[ks] = kContactStick;
       state_.contact_anchor[ks] = ce.p;
       state_.contact_anchor_s[ks] = state_.x[slot + 1];
-      state_.contact_anchor_normal[ks] = ce.normal;
-      const Vec3 e1 = ce.normal.unitOrthogonal(), e2 = ce.normal.cross(e1);
-      const Vec3 ft = c.friction_W - ce.normal * ce.normal.dot(c.friction_W);
-      state_.x[slot + 2] = e1.dot(ft);
-      state_.x[slot + 3] = e2.dot(ft);
+      if (state_.contact_anchor_normal[ks] != ce.normal) {
+        // A new tangent basis: the friction force re-expressed in it changes the rod's load
+        // slightly, so the records of this solve no longer belong to state_.x.
+        state_.contact_anchor_normal[ks] = ce.normal;
+        const Vec3 e1 = ce.normal.unitOrthogonal(), e2 = ce.normal.cross(e1);
+        const Vec3 ft = c.friction_W - ce.normal * ce.normal.dot(c.friction_W);
+        state_.x[slot + 2] = e1.dot(ft);
+        state_.x[slot + 3] = e2.dot(ft);
+        records_valid_ = false;
+      }
     } else {
       state_.contact_friction[ks] = kContactFrictionless;
     }
