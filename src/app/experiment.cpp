@@ -24,6 +24,8 @@ std::vector<ExperimentInfo> make_table() {
       {"contact-estimation", "Algorithm 5 on the plant per segment and contact disk: mean SMD per guessed disk, estimated disk and sigma (Tables IV.1-IV.3)", 5, &experiments::run_contact_estimation},
       {"csc-phase-lag", "configuration-space controller: phase lag and amplitude ratio of sinusoids 0.1-2 Hz on each theta and delta of bajo3seg, with and without the CSC (Figs. III.3-III.5)", 1, &experiments::run_csc_phase_lag},
       {"csc-quintic", "configuration-space controller: RMS errors of the Ch. III multi-DoF quintic under CSC, joint control and joint control with compensation (Figs. III.10-III.12)", 1, &experiments::run_csc_quintic},
+      {"shape-estimation", "force-regulated scan of the diamond phantom under -0.1 N by hybrid control on probe1seg: shape RMS and max error, error map (Ch. V, Figs. V.15-V.17)", 1, &experiments::run_shape_estimation},
+      {"stiffness-imaging", "five force-regulated scans at 5-25 g over a block with a stiff tube: stiffness map, ridge to tube axis, contrast (Ch. V, Fig. V.21)", 1, &experiments::run_stiffness_imaging},
       {"force-regulation", "hybrid force steps 5-15 g in x and 10 g in y at theta 80/60/40 deg (Tables V.2-V.3, Figs. V.9-V.12)", 1, &experiments::run_force_regulation},
   };
   std::map<std::string, ExperimentInfo> sorted;
