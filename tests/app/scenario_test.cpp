@@ -67,6 +67,28 @@ TEST(BuiltinScenarios, ListsTheFourRequiredOnesSortedWithDescriptions) {
   EXPECT_STREQ(default_scenario_name(), "default");
 }
 
+// A built-in scenario's recorded master motion (data/teleop-track.csv) is the embedded copy of
+// scenarios/data/teleop-track.csv, and the resolved scenario.yaml still names it.
+TEST(BuiltinScenarios, RecordedMasterMotionIsEmbeddedAndSurvivesTheResolvedFile) {
+  const Scenario s = resolve_scenario("teleop-track");
+  EXPECT_EQ(s.master.type, "csv");
+  EXPECT_EQ(s.master.file, "builtin:data/teleop-track.csv");
+  const std::vector<MasterSample> embedded = load_master_csv(s.master.file);
+  const std::vector<MasterSample> on_disk = load_master_csv(kSourceDir + "/scenarios/data/teleop-track.csv");
+  ASSERT_EQ(embedded.size(), on_disk.size());
+  ASSERT_GT(embedded.size(), 1000u);
+  for (size_t i = 0; i < embedded.size(); i += 97) {
+    EXPECT_EQ(embedded[i].t, on_disk[i].t);
+    EXPECT_EQ(embedded[i].X.p, on_disk[i].X.p);
+    EXPECT_EQ(embedded[i].clutch, on_disk[i].clutch);
+  }
+  EXPECT_TRUE(std::any_of(embedded.begin(), embedded.end(), [](const MasterSample& m) { return m.clutch; }));
+  const fs::path dir = fs::temp_directory_path() / "tendril_builtin_master";
+  const Scenario again = load_scenario_yaml(s.text, (dir / "scenario.yaml").string(), dir.string());
+  EXPECT_EQ(again.master.file, s.master.file);
+  EXPECT_THROW(load_master_csv("builtin:data/no-such-motion.csv"), InputError);
+}
+
 TEST(BuiltinScenarios, EveryOneLoadsWithItsOwnNameAndDescription) {
   for (const auto& [name, description] : builtin_scenarios()) {
     SCOPED_TRACE(name);
@@ -74,9 +96,9 @@ TEST(BuiltinScenarios, EveryOneLoadsWithItsOwnNameAndDescription) {
     EXPECT_EQ(s.name, name);
     EXPECT_EQ(s.description, description);
     EXPECT_EQ(s.source, "builtin:" + name);
-    EXPECT_EQ(s.robot, "bajo3seg");
+    const model::Robot robot = model::builtin_robot(s.robot);  // a preset
     EXPECT_GT(s.duration, 0.0);
-    EXPECT_EQ(s.trajectory.from.size(), 6);
+    EXPECT_EQ(s.trajectory.from.size(), robot.num_psi());
   }
 }
 
@@ -385,6 +407,7 @@ void expect_same(const Scenario& a, const Scenario& b) {
     EXPECT_EQ(o.bend_angle, p.bend_angle);
     EXPECT_EQ(o.rpy, p.rpy);
     EXPECT_EQ(o.stiffness, p.stiffness);
+    EXPECT_EQ(o.mu, p.mu);
     EXPECT_EQ(o.appear, p.appear);
     EXPECT_EQ(o.disappear, p.disappear);
   }
@@ -480,7 +503,7 @@ angles: deg
 rates: {joint: 2000, config: 250, tracker: 125, force: 400, master: 100, record: 500, replay: 20}
 environment:
   obstacles:
-    - {type: sphere, name: ball, center: [34.6, -18.0, 64.8], radius: 8, stiffness: 300, appear: 1, disappear: 2.5}
+    - {type: sphere, name: ball, center: [34.6, -18.0, 64.8], radius: 8, stiffness: 300, mu: 0.2, appear: 1, disappear: 2.5}
     - {type: cylinder, center: [0, 20, 50], axis: [1, 0, 0], radius: 3, length: 40}
     - {type: plane, center: [0, 0, 120], axis: [0, 0, -1]}
     - {type: straight_tube, center: [0, 0, -10], axis: [0, 0, 1], radius: 7.5, length: 200}
@@ -542,6 +565,7 @@ TEST(ResolvedText, ReloadsToTheSameScenarioWithEverySection) {
   EXPECT_EQ(s.seed, 18446744073709551615u);
   EXPECT_EQ(s.obstacles.size(), 5u);
   EXPECT_EQ(s.obstacles[1].name, "cylinder2");  // default name: type and 1-based position
+  EXPECT_EQ(s.obstacles[0].mu, 0.2);           // contact friction of the ball
   EXPECT_EQ(s.trajectory.waypoints.size(), 2u);
   EXPECT_EQ(s.master.targets.size(), 2u);
   EXPECT_EQ(s.checks[0].name, "tip.rms_error < 0.002");
