@@ -63,8 +63,15 @@ std::uint32_t integrate_rates(const Robot& robot, const Eigen::Ref<const VecX>& 
     // flips together with cos(delta + pi)).
     if (hi[j] >= model::kTheta0 && psi_next[j] > model::kTheta0 && psi[j] <= model::kTheta0) {
       psi_next[j] = 2.0 * model::kTheta0 - psi_next[j];
+      // delta + pi, kept in (-pi, pi] when delta is unbounded: a task that holds a segment at
+      // straight may cross on successive ticks (the shape and q do not change; delta is
+      // undefined there), and delta must not wind up.
       double d = psi_next[j + 1] + M_PI;
-      if (d > hi[j + 1]) d -= 2.0 * M_PI;
+      if (std::isinf(lo[j + 1]) && std::isinf(hi[j + 1])) {
+        d = std::remainder(d, 2.0 * M_PI);
+      } else if (d > hi[j + 1]) {
+        d -= 2.0 * M_PI;
+      }
       psi_next[j + 1] = d;
     }
   }

@@ -22,6 +22,7 @@ struct LoopResult {
   double pos_error = 0.0;        ///< final |p_des - p| [m]
   double ori_error = 0.0;        ///< final orientation error [rad]
   double max_joint_speed = 0.0;  ///< largest |q(Psi_k+1) - q(Psi_k)| / dt [m/s]
+  double max_abs_delta = 0.0;    ///< largest |delta| of any segment over the run [rad]
   bool finite = true;
 };
 
@@ -47,6 +48,10 @@ LoopResult run_loop(const model::Robot& robot, VecX psi, const Pose& X_des, doub
     if (!psi.allFinite()) {
       r.finite = false;
       return r;
+    }
+    for (int st : robot.segment_stages()) {
+      const int j = robot.stage(st).psi_offset;
+      r.max_abs_delta = std::max(r.max_abs_delta, std::abs(psi[j + 1]));
     }
     const VecX& q = kinematics::inverse_position(robot, ws, psi);
     r.max_joint_speed = std::max(r.max_joint_speed, (q - q_prev).cwiseAbs().maxCoeff() / dt);
@@ -110,7 +115,8 @@ TEST(TeleopLoop, ThroughStraightConfigurationsNoNaNAndNoJointSpeedSpike) {
   };
   for (const Case& c : {Case{deg({60, 0, 90, 0, 60, 0}), deg({60, 0, 80, 120, 60, 0})},
                         Case{deg({85, 0, 60, 0, 60, 0}), deg({82, 180, 60, 0, 60, 0})},
-                        Case{deg({90, 0, 90, 0, 90, 0}), deg({80, 30, 85, 200, 80, -40})}}) {
+                        Case{deg({90, 0, 90, 0, 90, 0}), deg({80, 30, 85, 200, 80, -40})},
+                        Case{deg({80, 20, 60, 0, 60, 0}), deg({90, 0, 60, 0, 60, 0})}}) {
     const Pose X_des = kinematics::forward_kinematics(robot, ws, c.to);
     const LoopResult r = run_loop(robot, c.from, X_des, 4.0);
     ASSERT_TRUE(r.finite) << c.to.transpose();
@@ -118,7 +124,32 @@ TEST(TeleopLoop, ThroughStraightConfigurationsNoNaNAndNoJointSpeedSpike) {
     EXPECT_LE(r.ori_error, 1.0 * kDeg) << c.to.transpose();
     // A discrete step may exceed the linearised bound by the curvature of q(Psi) only.
     EXPECT_LE(r.max_joint_speed, limits.q_dot_max * 1.01) << c.to.transpose();
+    // delta does not wind up while a segment is held at straight (crossing on successive ticks).
+    EXPECT_LE(r.max_abs_delta, 4.0 * M_PI) << c.to.transpose();
   }
+}
+
+// A task that holds a segment at straight makes it cross on every tick (theta_0 - a with a rate
+// that overshoots by a again): the shape and q stay put and delta must not wind up.
+TEST(ResolvedRates, CrossingStraightOnEveryTickKeepsDeltaBoundedAndQContinuous) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  kinematics::Workspace ws(robot);
+  VecX psi = deg({60, 30, 60, 0, 60, 0});
+  psi[0] = model::kTheta0 - 1e-4;
+  VecX psi_dot = VecX::Zero(6), psi_next(6);
+  psi_dot[0] = 0.2;  // 2e-4 rad per 1 ms tick: across straight by 1e-4 every time
+  const VecX q0 = kinematics::inverse_position(robot, ws, psi);
+  int crossings = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const MatX Jq = kinematics::joint_jacobian(robot, ws, psi);
+    integrate_rates(robot, psi, psi_dot, Jq, 1e-3, robot.psi_min(), robot.psi_max(), RateLimits{}, psi_next);
+    if (std::abs(psi_next[1] - psi[1]) > 1.0) ++crossings;
+    psi = psi_next;
+    ASSERT_LE(std::abs(psi[1]), M_PI + 1e-12) << k;
+    ASSERT_LE(std::abs(psi[0] - model::kTheta0), 2e-4 + 1e-12) << k;
+  }
+  EXPECT_GT(crossings, 1000);
+  EXPECT_LT((kinematics::inverse_position(robot, ws, psi) - q0).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 }  // namespace
