@@ -25,8 +25,12 @@ master:
   hold: 5
   targets:
     # The start tip pose ([15.112, 0.6, 57.521] mm, rotation I: the two bends cancel) moved
-    # 28 mm back along the base z axis: q_ins near -28 mm, where theta1,safe = 84 deg.
-    - {position: [15.112, 0.6, 29.521], rpy: [0, 0, 0]}
+    # 25 mm back along the base z axis: q_ins near -27 mm, where theta1,safe is about 81 deg.
+    - {position: [15.112, 0.6, 32.521], rpy: [0, 0, 0]}
 checks:
   - {metric: vf.violation_deg.max, op: "<=", limit: 0.5}
   - {metric: vf.violation_deg.max_commanded, op: "<=", limit: 0}
+  # The primary task continues: along the tool axis and its direction (the lateral position is
+  # the secondary task, which a straightened segment 1 cannot keep).
+  - {metric: teleop.model_axial_error_mm.final, op: "<=", limit: 0.5}
+  - {metric: teleop.model_tilt_error_deg.final, op: "<=", limit: 1.0}

@@ -324,7 +324,8 @@ void Loop::input_tick(int k, double t) {
     const Pose& X = kinematics::forward_kinematics(robot_, ws_, psi_d_);
     const Mat6X& J = kinematics::task_jacobian(robot_, ws_);
     const control::TrackingError e = control::tracking_error(X_des_, X, profile_.five_dof);
-    teleop_model_error_ = {e.p_e.norm(), e.zeta};
+    teleop_model_error_ = {e.p_e.norm(), e.zeta, std::abs(X.R.col(2).dot(e.p_e)),
+                           std::acos(std::clamp(X.R.col(2).dot(X_des_.R.col(2)), -1.0, 1.0))};
     const Vec6 twist = control::desired_twist(e, profile_);  // Algorithm 2
     lo_ = robot_.psi_min();
     hi_ = robot_.psi_max();
@@ -623,6 +624,8 @@ RunResult Loop::finish() const {
     M["teleop.rate_rejections"] = rate_rejections_;
     M["teleop.model_pos_error_mm.final"] = teleop_model_error_[0] * 1e3;
     M["teleop.model_ori_error_deg.final"] = teleop_model_error_[1] * kRad2Deg;
+    M["teleop.model_axial_error_mm.final"] = teleop_model_error_[2] * 1e3;
+    M["teleop.model_tilt_error_deg.final"] = teleop_model_error_[3] * kRad2Deg;
   }
   detail::add_control_metrics(sc_, robot_, rec_, {c_t_, c_psi_d_, c_psi_true_}, ctrl, M);
   // Checks.

@@ -119,10 +119,11 @@ class Loop {
   Pose X_des_;
   double vf_violation_max_ = 0.0;
   // Telemanipulation: largest actuator speed of q(Psi_cmd) [m/s], the model's last tracking
-  // error (|p_e| [m], zeta [rad]) and the rates rejected as non-finite.
+  // error (|p_e| [m], zeta [rad], |p_e . z_tool| [m], angle between the tool axes [rad]) and
+  // the rates rejected as non-finite.
   VecX q_prev_;
   double max_joint_speed_ = 0.0;
-  std::array<double, 2> teleop_model_error_{};
+  std::array<double, 4> teleop_model_error_{};
   int rate_rejections_ = 0;
   int sinusoid_index_ = -1;  ///< Psi index of a sinusoid trajectory's coordinate
   std::vector<int> tracker_of_segment_;  ///< tracker index at each segment's end disk (-1)
