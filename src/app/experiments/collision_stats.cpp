@@ -4,7 +4,6 @@
 // contacts (discrimination by detection order).
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -54,9 +53,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   ExperimentResult res;
   res.robot = robot.name();
   auto seg_name = [&](int k) { return robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name; };
-  auto progress = [&](const char* what, int i) {
-    if (!options.quiet) std::fprintf(stderr, "\rcollision-stats: %s trial %d/%d   ", what, i + 1, n);
-  };
+  int done = 0;
+  const int total = (nseg + 1 + (nseg >= 2 ? 1 : 0)) * n;
+  auto progress = [&](const char*, int) { options.report_progress(done++, total); };
   auto new_spec = [&](std::mt19937_64& rng) {
     CollisionTrialSpec spec;
     spec.tracker = tracker;
@@ -98,7 +97,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
-    int touched = 0, detected = 0, located = 0, within1 = 0;
+    int touched = 0, detected = 0, detected_any = 0, located = 0, within1 = 0;
     std::vector<double> sigma_err;
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
@@ -138,7 +137,10 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
           first_det = std::min(first_det, sj.detection.time);
         }
       }
-      if (std::isfinite(first_det)) latencies_any.push_back(first_det - o.first_contact_time);
+      if (std::isfinite(first_det)) {
+        latencies_any.push_back(first_det - o.first_contact_time);
+        ++detected_any;
+      }
       const sensing::ContactEstimate& e = s.detection.estimate;
       if (det && s.detection.located && e.valid) {
         ++located;
@@ -165,6 +167,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const std::string nm = seg_name(k);
     res.metrics["trials_valid." + nm] = touched;
     res.metrics["detection_rate." + nm] = touched > 0 ? static_cast<double>(detected) / touched : kNaN;
+    res.metrics["detection_rate_any." + nm] = touched > 0 ? static_cast<double>(detected_any) / touched : kNaN;
     res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
     res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
     res.metrics["sigma_error_frac.median." + nm] = quantile(sigma_err, 0.5);
@@ -211,7 +214,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
                            .add("contact_gap_s", sb.contact_time - sa.contact_time)
                            .add("discrimination_ok", ok ? 1.0 : 0.0));
   }
-  if (!options.quiet) std::fprintf(stderr, "\n");
+  options.report_progress(total, total);
   const int disc = disc_single + disc_dual;
   res.metrics["dual_discrimination_rate"] =
       disc > 0 ? static_cast<double>(disc_single_ok + disc_dual_ok) / disc : kNaN;

@@ -3,7 +3,7 @@
 // of every guessed disk d0 ... dN (Algorithm 5), the estimated disk and the continuous sigma.
 
 #include <cmath>
-#include <cstdio>
+#include <algorithm>
 #include <limits>
 #include <random>
 #include <string>
@@ -34,6 +34,11 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   ExperimentResult res;
   res.robot = robot.name();
   const int first_disk = 2, last_disk = 6;
+  int done = 0, total = 0;
+  for (int k = 0; k < nseg; ++k) {
+    const int disks = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.disks;
+    total += std::max(0, std::min(last_disk, disks - 1) - first_disk + 1) * n;
+  }
   for (int k = 0; k < nseg; ++k) {
     const model::Stage& st = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]);
     const double L = st.segment.length;
@@ -42,9 +47,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     std::vector<double> err;
     for (int d = first_disk; d <= std::min(last_disk, intervals); ++d) {
       for (int i = 0; i < n; ++i) {
-        if (!options.quiet) {
-          std::fprintf(stderr, "\rcontact-estimation: %s d%d trial %d/%d   ", st.name.c_str(), d, i + 1, n);
-        }
+        options.report_progress(done++, total);
         const auto index = static_cast<std::uint64_t>((k * 100 + d) * 100003 + i);
         std::mt19937_64 rng(derive_seed(options.seed, index));
         CollisionTrialSpec spec;
@@ -87,7 +90,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     res.metrics["sigma_error_frac.p90." + st.name] = quantile(err, 0.9);
     res.metrics["located_rate." + st.name] = total > 0 ? static_cast<double>(err.size()) / total : kNaN;
   }
-  if (!options.quiet) std::fprintf(stderr, "\n");
+  options.report_progress(total, total);
   for (int k = 0; k < std::min(nseg, 2); ++k) {
     const std::string nm = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name;
     add_check(res, "disk_within_1." + nm, ">=", 0.9);
