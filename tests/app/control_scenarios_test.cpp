@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tendril/app/experiment.hpp"
 #include "tendril/app/runner.hpp"
 #include "tendril/app/scenario.hpp"
 
@@ -60,6 +61,21 @@ TEST(ControlScenarios, CscQuinticWithinHalfADegreeAndThreeTimesBelowJointControl
     const double e_joint = metric(joint, std::string("rms_error_deg.joint.") + c);
     EXPECT_GE(e_joint, 3.0 * e_csc) << c << ": joint " << e_joint << ", csc " << e_csc;
   }
+}
+
+// The experiment behind the comparison: three controllers, ratios as metrics, its checks pass,
+// and the ratio against joint control with compensation is reported (about 2x, not 3x).
+TEST(ControlScenarios, CscQuinticExperimentComparesTheThreeControllers) {
+  ExperimentOptions o;
+  o.quiet = true;
+  o.write_files = false;
+  const ExperimentResult r = run_experiment("csc-quintic", o);
+  EXPECT_TRUE(r.all_checks_ok());
+  EXPECT_EQ(r.rows.size(), 6u);
+  EXPECT_GE(r.metrics.at("rms_ratio.joint_over_csc.theta_min"), 3.0);
+  const double comp = r.metrics.at("rms_ratio.joint_comp_over_csc.theta_min");
+  EXPECT_GT(comp, 1.0);
+  EXPECT_LT(comp, r.metrics.at("rms_ratio.joint_over_csc.theta_min"));
 }
 
 // A 100 g weight on the tip: the CSC brings every theta back into its band within 1 s; joint
