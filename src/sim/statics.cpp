@@ -283,6 +283,11 @@ StaticsSolver::StaticsSolver(const Robot& robot, const StaticsOptions& options)
   state_.friction_mode.assign(static_cast<size_t>(num_mech_), kFree);
   state_.bend_angle = VecX::Zero(num_mech_);
   state_.contact_pin.fill(kNaN);
+  state_.contact_friction.fill(kContactFrictionless);
+  state_.contact_anchor.fill(Vec3::Zero());
+  state_.contact_anchor_s.fill(0.0);
+  state_.contact_anchor_normal.fill(Vec3::Zero());
+  state_.contact_slip_dir.fill(Vec2::Zero());
   saved_state_ = state_;
   cont_input_ = make_input();
   last_q_ = VecX::Zero(m);
