@@ -16,7 +16,7 @@ function(tendril_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL} TIMEOUT 600)
 endfunction()
 
-foreach(layer math model kinematics statics hal sim control sensing app cli)
+foreach(layer math model kinematics statics hal sim control sensing app experiments cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()
