@@ -93,9 +93,10 @@ BENCHMARK(plant_bajo3seg_cold_solve)->Name("plant.bajo3seg.cold_solve");
 // every actuator through the hal cycle. Reports the real-time factor (simulated / wall time).
 void plant_bajo3seg_closed_loop_10s(benchmark::State& state) {
   Bajo3Fixture f;
-  double factor = 0.0;
+  double factor = 0.0, evaluations = 0.0;
   for (auto _ : state) {
     sim::Plant plant(f.robot, sim::PlantOptions{}, 1);
+    evaluations = 0.0;
     VecX q = f.q0;
     const auto t0 = std::chrono::steady_clock::now();
     for (int k = 0; k < 10000; ++k) {
@@ -105,12 +106,14 @@ void plant_bajo3seg_closed_loop_10s(benchmark::State& state) {
       plant.set_position_commands(q);
       plant.write(t, 1e-3);
       plant.step(1e-3);
+      evaluations += plant.equilibrium().evaluations;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     factor = 10.0 / wall;
     benchmark::DoNotOptimize(plant.equilibrium().tip.p.data());
   }
   state.counters["real_time_factor"] = factor;
+  state.counters["evaluations_per_tick"] = evaluations / 10000.0;
 }
 BENCHMARK(plant_bajo3seg_closed_loop_10s)
     ->Name("plant.bajo3seg.closed_loop_10s")
