@@ -108,6 +108,9 @@ CollisionMonitor::CollisionMonitor(const Scenario& sc, const model::Robot& robot
   detections_.resize(static_cast<size_t>(nseg_));
   for (auto& v : detections_) v.reserve(kMaxDetections);
   last_detect_.assign(static_cast<size_t>(nseg_), kNaN);
+  onsets_.resize(static_cast<size_t>(nseg_));
+  for (auto& v : onsets_) v.reserve(kMaxDetections);
+  last_on_.assign(static_cast<size_t>(nseg_), -1e300);
 
   for (int s = 0; s < nseg_; ++s) {
     const std::string& nm = robot.stage(robot.segment_stages()[static_cast<size_t>(s)]).name;
@@ -191,9 +194,24 @@ void CollisionMonitor::tracker_sample(double t, const VecX& psi_cmd, const VecX&
 void CollisionMonitor::force_sample(double t, const VecX& psi_cmd, const hal::RobotInterface& hw) {
   if (!jfd_on_) return;
   hw.joint_efforts(effort_);
+  effort_ = -effort_;  // load cells read tension positive; the statics layer pushes positive
   const MatX& J = kinematics::joint_jacobian(robot_, ws_, psi_cmd);
   const VecX& tau_model = statics::actuation_forces(robot_, *sws_, psi_cmd, Vec6::Zero());
   det_.update_forces(t, J, effort_, tau_model);
+}
+
+void CollisionMonitor::contact_sample(double t, const PlantTruth& truth) {
+  // An onset counts when the segment was free for kDebounceS before (a rigid contact may chatter
+  // on release).
+  constexpr double kDebounceS = 0.1;
+  for (int s = 0; s < nseg_; ++s) {
+    const auto i = static_cast<size_t>(s);
+    bool on = false;
+    for (const PlantTruth::Contact& c : truth.contacts) on = on || c.segment == s;
+    if (!on) continue;
+    if (t - last_on_[i] > kDebounceS && onsets_[i].size() < onsets_[i].capacity()) onsets_[i].push_back(t);
+    last_on_[i] = t;
+  }
 }
 
 void CollisionMonitor::record(double* row, const PlantTruth& truth) const {
@@ -238,22 +256,13 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
   const int rows = rec.rows();
   const int c_t = rec.column("t");
   // Plant contact onsets per segment, and whether any segment touched, from the recorded flags.
-  // An onset counts when the segment was free for kDebounceS before (a rigid contact may
-  // chatter on release).
-  constexpr double kDebounceS = 0.1;
-  std::vector<std::vector<double>> onsets(static_cast<size_t>(nseg_));
-  std::vector<double> last_on(static_cast<size_t>(nseg_), -1e300);
+  // Contact onsets at the joint rate (contact_sample); any contact from the recorded flags.
+  const std::vector<std::vector<double>>& onsets = onsets_;
   std::vector<double> any_contact_t;  // instants with a contact somewhere
   for (int r = 0; r < rows; ++r) {
     bool any = false;
     const double t = rec.at(r, c_t);
-    for (int s = 0; s < nseg_; ++s) {
-      const auto i = static_cast<size_t>(s);
-      const bool on = rec.at(r, c_contact_ + s) > 0.5;
-      if (on && t - last_on[i] > kDebounceS) onsets[i].push_back(t);
-      if (on) last_on[i] = t;
-      any = any || on;
-    }
+    for (int s = 0; s < nseg_; ++s) any = any || rec.at(r, c_contact_ + s) > 0.5;
     if (any) any_contact_t.push_back(t);
   }
   auto contact_within = [&](double t) {
@@ -282,15 +291,17 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
     const std::string& nm = robot_.stage(robot_.segment_stages()[i]).name;
     const sensing::SegmentCollision& c = det_.segments()[i];
     if (smd_on_) {
+      // The first detection (with rearm_s the detector's own time is that of the latest).
+      const double first = detections_[i].empty() ? kNaN : detections_[i].front();
       M["smd.detected." + nm] = c.smd_detected ? 1.0 : 0.0;
-      if (c.smd_detected) M["smd.detect_time_s." + nm] = c.smd_time;
+      if (c.smd_detected) M["smd.detect_time_s." + nm] = first;
       M["smd.detections." + nm] = static_cast<double>(detections_[i].size());
       for (double t : detections_[i]) {
         if (!contact_within(t)) ++false_alarms;
         if (!(t >= first_any)) ++before_contact;
       }
-      if (c.smd_detected && !onsets[i].empty() && c.smd_time >= onsets[i].front()) {
-        M["smd.detect_latency_s." + nm] = c.smd_time - onsets[i].front();
+      if (c.smd_detected && !onsets[i].empty() && first >= onsets[i].front()) {
+        M["smd.detect_latency_s." + nm] = first - onsets[i].front();
       }
     }
     if (jfd_on_) {

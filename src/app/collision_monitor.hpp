@@ -41,6 +41,9 @@ class CollisionMonitor {
                       const hal::RobotInterface& hw);
   /// One load-cell sample at t. No allocation.
   void force_sample(double t, const VecX& psi_cmd, const hal::RobotInterface& hw);
+  /// The plant's contacts after a tick (ground truth, for the metrics only): onsets of contact
+  /// per segment at the joint rate. No allocation.
+  void contact_sample(double t, const PlantTruth& truth);
   /// Writes this monitor's columns of a recorded row; truth gives the plant's contact flags.
   void record(double* row, const PlantTruth& truth) const;
   /// Estimated contact points of the located segments in W at the command psi_cmd; appends
@@ -77,6 +80,8 @@ class CollisionMonitor {
   bool hold_all_ = false;
   std::vector<std::vector<double>> detections_;  // per segment: SMD detection instants
   std::vector<double> last_detect_;              // per segment, for rearming
+  std::vector<std::vector<double>> onsets_;      // per segment: plant contact onsets [s]
+  std::vector<double> last_on_;                  // per segment: last instant in contact [s]
   int c_smd_ = -1, c_eps_ = -1, c_smd_flag_ = -1, c_jfd_ = -1, c_xi_ = -1, c_jfd_flag_ = -1,
       c_contact_ = -1;
 };

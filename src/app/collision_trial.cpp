@@ -54,7 +54,7 @@ CollisionTrialResult run_collision_trial(const Scenario& scenario_in,
     }
     g.impacts = static_cast<int>(metric("contact.impacts." + g.name));
     g.smd_detected = c.smd_detected;
-    g.smd_time = c.smd_detected ? c.smd_time : kNaN;
+    g.smd_time = c.smd_detected ? metric("smd.detect_time_s." + g.name) : kNaN;  // the first
     g.jfd_detected = c.jfd_detected;
     g.jfd_time = c.jfd_detected ? c.jfd_time : kNaN;
     const double nd = metric("smd.detections." + g.name);

@@ -426,6 +426,8 @@ void Loop::tick(int k) {
   sim_.step(dt_);
   hw_.read(t + dt_, dt_);
   if (collision_) {
+    sim_.truth(truth_);  // ground truth for the metrics (contact onsets at the joint rate)
+    collision_->contact_sample(t + dt_, truth_);
     if ((k + 1) % div_tracker_ == 0) collision_->tracker_sample(t + dt_, psi_cmd_, psi_dot_cmd_, hw_);
     if ((k + 1) % div_force_ == 0) collision_->force_sample(t + dt_, psi_cmd_, hw_);
     const auto& ev = collision_->detector().events();

@@ -42,3 +42,5 @@ tendril_test(app_control_scenarios_test SOURCES control_scenarios_test.cpp DEPS 
 tendril_test(app_collision_runner_test SOURCES collision_runner_test.cpp DEPS tendril::app tendril::kinematics tendril::model)
 
 tendril_test(app_experiment_test SOURCES experiment_test.cpp DEPS tendril::app nlohmann_json::nlohmann_json)
+# Ch. IV collision scenarios on the plant (online SMD/JFD in the runner).
+tendril_test(app_collision_scenarios_test SOURCES collision_scenarios_test.cpp DEPS tendril::app LABEL scenario)

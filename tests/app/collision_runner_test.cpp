@@ -249,6 +249,9 @@ TEST(CollisionScenarios, SpheresMeetTheIntendedSegmentAndDisk) {
   expect_placement("collision-seg1", {{0, 0, 2.0, 5}});
   expect_placement("collision-seg2", {{0, 1, 2.5, 3}});
   expect_placement("collision-seg3", {{0, 2, 2.45, 4}});
+  expect_placement("collision-dual", {{0, 0, 1.8, 5}, {1, 1, 2.5, 4}});
+  expect_placement("collision-total", {{0, 0, 1.8, 5}, {1, 1, 2.5, 4}, {2, 2, 2.7, 4}});
+  expect_placement("collision-repeat", {{0, 1, 1.0, 4}});
 }
 
 }  // namespace

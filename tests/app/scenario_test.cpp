@@ -270,7 +270,7 @@ TEST(Overrides, PathOutsideTheSchemaIsAnErrorNamingIt) {
             "here: angles, "
             "checks, controller, description, duration, environment, master, metrics, name, plant, "
             "rates, robot, "
-            "seed, trajectory, units)");
+            "seed, sensing, trajectory, units)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"duration.value=3"}); }),
             "builtin:default: --set duration.value=3: duration.value: 'duration' is a value, not a "
             "group of fields");
@@ -639,8 +639,8 @@ const std::map<std::string, std::string>& bad_cases() {
       {"unknown_top_key.yaml",
        "unknown_top_key.yaml:3: colour: unknown key (allowed here: angles, checks, controller, "
        "description, "
-       "duration, environment, master, metrics, name, plant, rates, robot, seed, trajectory, "
-       "units)"},
+       "duration, environment, master, metrics, name, plant, rates, robot, seed, sensing, "
+       "trajectory, units)"},
       {"unknown_nested_key.yaml",
        "unknown_nested_key.yaml:5: plant.servo.kq: unknown key (allowed here: acceleration_limit, "
        "kd, kp, "

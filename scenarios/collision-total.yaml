@@ -1,0 +1,50 @@
+# Whole-arm constraint (Ch. IV): rigid spheres meet segment 1 (disk d5, about 1.9 s), segment 2 (the
+# default's sphere, about 3.0 s on the plant) and segment 3 (disk d4 of the free motion at 2.7 s;
+# about 2.9 s on the plant with the proximal segments held). Constant-curvature placement checked
+# in tests/app/collision_runner_test.cpp. The detector reads them proximal first; every segment
+# classified "contact" is the whole-arm constraint. No reaction (see collision-dual).
+name: collision-total
+description: "Ch. IV trajectory: all three segments strike rigid spheres, proximal first; whole-arm constraint"
+robot: bajo3seg
+units: mm
+angles: deg
+duration: 6
+seed: 1
+environment:
+  obstacles:
+    - type: sphere
+      name: sphere-seg1
+      center: [11.3, -7.5, 33.7]
+      radius: 5
+      stiffness: 0      # rigid
+    - type: sphere
+      name: sphere-seg2
+      center: [34.6, -18.0, 64.8]
+      radius: 8
+      stiffness: 0      # rigid
+    - type: sphere
+      name: sphere-seg3
+      center: [76.2, -17.3, 82.9]
+      radius: 8
+      stiffness: 0      # rigid
+controller:
+  type: joint
+  compensation: true
+trajectory:
+  type: quintic
+  # Psi order of bajo3seg: seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta
+  from: [72, 0, 72, 0, 72, 45]
+  to: [45, 45, 45, -45, 45, 45]
+  start: 0
+  duration: 5
+sensing:
+  collision:
+    enabled: true
+    detectors: smd
+    reaction: none
+checks:
+  - {metric: smd.detected.seg1, op: "==", limit: 1}
+  - {metric: smd.detected.seg2, op: "==", limit: 1}
+  - {metric: smd.detected.seg3, op: "==", limit: 1}
+  - {metric: collision.whole_arm, op: "==", limit: 1}
+  - {metric: smd.false_alarms, op: "==", limit: 0}
