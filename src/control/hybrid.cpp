@@ -419,6 +419,14 @@ IntrinsicWrenchSensor::IntrinsicWrenchSensor(const Robot& robot, IntrinsicSensin
   lambda_ = VecX::Zero(robot.num_q());
 }
 
+void IntrinsicWrenchSensor::set_force_calibration(const statics::UncertaintyTable* table) {
+  if (table != nullptr && table->num_values() != 12) {
+    throw InputError("force calibration table: needs 12 values per node (C row-major, c0), got " +
+                     std::to_string(table->num_values()));
+  }
+  force_calibration_ = table;
+}
+
 void IntrinsicWrenchSensor::reset_directions(statics::MotionDirection d) {
   std::fill(direction_.begin(), direction_.end(), d);
 }
@@ -442,6 +450,15 @@ const Vec6& IntrinsicWrenchSensor::update(const Eigen::Ref<const VecX>& psi,
     }
   }
   w_ = statics::estimate_wrench(robot, sws_, psi, tau_sensed, lambda_, prior, options_.estimate).w;
+  if (force_calibration_ != nullptr && !segs.empty()) {
+    const model::Stage& st = robot.stage(segs.back());
+    Eigen::Map<VecX> out(cal_.data(), 12);
+    force_calibration_->lookup(direction_.back(), psi[st.psi_offset], psi[st.psi_offset + 1], out);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> C(cal_.data());
+    const Vec3 f = w_.head<3>();
+    w_.head<3>().noalias() = C * f;
+    w_.head<3>() += cal_.tail<3>();
+  }
   return w_;
 }
 

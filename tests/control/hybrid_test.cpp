@@ -412,5 +412,34 @@ TEST(IntrinsicWrenchSensor, RecoversAModelTipForceWithThePointPrior) {
   EXPECT_LT(est.tail<5>().norm(), 1e-6);
 }
 
+TEST(IntrinsicWrenchSensor, ForceCalibrationAppliesTheAffineMap) {
+  Probe p(50.0, 0.0);
+  statics::StaticsWorkspace sws(p.robot);
+  Vec6 w = Vec6::Zero();
+  w[0] = -0.12;
+  const VecX tau = statics::actuation_forces(p.robot, sws, p.psi, w);
+  statics::UncertaintyTable cal(statics::UncertaintyGrid{}, 12, "seg1");
+  Eigen::Matrix<double, 12, 1> v;
+  v << 2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0, 0.01, 0.0, -0.02;  // f = 2 f_est + c0
+  for (int d = 0; d < 2; ++d) {
+    for (int i = 0; i < cal.grid().theta_nodes(); ++i) {
+      for (int j = 0; j < cal.grid().delta_nodes(); ++j) cal.set_node(static_cast<statics::MotionDirection>(d), i, j, v);
+    }
+  }
+  IntrinsicWrenchSensor s(p.robot, IntrinsicSensingOptions{});
+  s.set_force_calibration(&cal);
+  const Vec6 est = s.update(p.psi, VecX::Zero(3), tau, contact_prior(point_contact(Vec3::UnitX())));
+  EXPECT_NEAR(est[0], 2.0 * -0.12 + 0.01, 1e-6);
+  EXPECT_NEAR(est[2], -0.02, 1e-6);
+  EXPECT_NEAR(s.raw()[0], -0.12, 1e-6);
+  statics::UncertaintyTable wrong(statics::UncertaintyGrid{}, 3, "seg1");
+  EXPECT_THROW(s.set_force_calibration(&wrong), InputError);
+  const VecX rate = VecX::Zero(3);
+  const statics::ContactPrior prior = contact_prior(point_contact(Vec3::UnitX()));
+  testing::AllocationScope scope;
+  s.update(p.psi, rate, tau, prior);
+  EXPECT_EQ(scope.count(), 0u);
+}
+
 }  // namespace
 }  // namespace tendril::control

@@ -239,6 +239,15 @@ class IntrinsicWrenchSensor {
   const Vec6& update(const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& psi_dot,
                      const Eigen::Ref<const VecX>& tau_sensed, const statics::ContactPrior& prior);
 
+  /// Optional force calibration of the estimator (as of any force sensor; beyond the reference,
+  /// which used an uncalibrated estimator): a table over the distal segment's (theta, delta),
+  /// per direction of motion, of 12 values [C row-major (9), c0 (3)] with the corrected tip
+  /// force f = C f_est + c0 [N] (the moment is left as estimated). Null: no correction. The
+  /// table must outlive the sensor. Throws InputError for a table without 12 values per node.
+  void set_force_calibration(const statics::UncertaintyTable* table);
+  /// The estimate before the force calibration (the last update).
+  const Vec6& raw() const { return sws_.wrench.w; }
+
   const VecX& lambda() const { return lambda_; }  ///< table deviation of the last update (m)
   const statics::WrenchEstimate& estimate() const { return sws_.wrench; }
   /// Direction of motion per segment used by the last update.
@@ -253,6 +262,8 @@ class IntrinsicWrenchSensor {
   statics::StaticsWorkspace sws_;
   VecX lambda_;
   Vec6 w_ = Vec6::Zero();
+  const statics::UncertaintyTable* force_calibration_ = nullptr;
+  Eigen::Matrix<double, 12, 1> cal_ = Eigen::Matrix<double, 12, 1>::Zero();
 };
 
 }  // namespace tendril::control
