@@ -15,13 +15,14 @@ using namespace tendril;
 
 // The default scenario's loop (bajo3seg, Ch. IV quintic) with the configuration-space
 // controller and compensation on: the heaviest non-teleoperation tick.
-void app_runner_tick_overhead(benchmark::State& state) {
+void runner_tick_overhead(benchmark::State& state, bool collision) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
   app::Scenario sc = app::resolve_scenario("default");
   sc.obstacles.clear();
   sc.controller.type = "csc";
   sc.controller.compensation = true;
   sc.duration = 10.0;
+  sc.sensing.collision.enabled = collision;
   test::NullSimulation sim(robot);
   app::Loop loop(sc, robot, sim);
   int k = 0;
@@ -35,6 +36,11 @@ void app_runner_tick_overhead(benchmark::State& state) {
   }
   bench::report_allocations(state, testing::allocation_count() - before);
 }
+// Without and with the online collision detector (sensing.collision: the SMD of every segment at
+// each tracker sample, 1 in 8 ticks; NullSimulation's static tracker makes it detect early on).
+void app_runner_tick_overhead(benchmark::State& state) { runner_tick_overhead(state, false); }
+void app_runner_tick_overhead_collision(benchmark::State& state) { runner_tick_overhead(state, true); }
 BENCHMARK(app_runner_tick_overhead)->Name("app.runner.tick_overhead");
+BENCHMARK(app_runner_tick_overhead_collision)->Name("app.runner.tick_overhead_collision");
 
 }  // namespace
