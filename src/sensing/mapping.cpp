@@ -268,7 +268,9 @@ Ridge find_ridge(const StiffnessMap& map) {
       const double off = den < 0.0 ? 0.5 * (km - kp) / den : 0.0;
       peaks.push_back(base + (best + off) * h * nrm);
     }
-    if (peaks.size() >= 3) {
+    // Line through the peaks, trimmed twice: peaks farther from the line than three times the
+    // median distance (at least one grid step) are noise blobs, not the ridge.
+    for (int pass = 0; pass < 3 && peaks.size() >= 3; ++pass) {
       Vec2 pc = Vec2::Zero();
       for (const Vec2& q : peaks) pc += q;
       pc /= static_cast<double>(peaks.size());
@@ -277,6 +279,20 @@ Ridge find_ridge(const StiffnessMap& map) {
       Eigen::SelfAdjointEigenSolver<Mat2> ec(C);
       r.point = pc;
       r.direction = ec.eigenvectors().col(1).normalized();
+      std::vector<double> dist;
+      for (const Vec2& q : peaks) {
+        const Vec2 e = q - pc;
+        dist.push_back(std::abs(r.direction.x() * e.y() - r.direction.y() * e.x()));
+      }
+      std::vector<double> sorted = dist;
+      std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+      const double keep = std::max(3.0 * sorted[sorted.size() / 2], std::min(g.du, g.dv));
+      std::vector<Vec2> kept;
+      for (size_t i = 0; i < peaks.size(); ++i) {
+        if (dist[i] <= keep) kept.push_back(peaks[i]);
+      }
+      if (kept.size() == peaks.size() || kept.size() < 3) break;
+      peaks.swap(kept);
     }
   }
   if (r.direction.x() + r.direction.y() < 0.0) r.direction = -r.direction;
