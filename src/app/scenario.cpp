@@ -76,10 +76,12 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"environment", {"obstacles"}},
       {"environment.obstacles[]",
        {"type", "name", "center", "axis", "radius", "length", "bend_radius", "bend_angle", "rpy",
-        "stiffness", "appear", "disappear"}},
+        "stiffness", "mu", "appear", "disappear", "law", "exponent", "size", "diamond", "inclusion"}},
+      {"environment.obstacles[].diamond", {"diagonal_x", "diagonal_y", "height", "top"}},
+      {"environment.obstacles[].inclusion", {"stiffness", "point", "axis", "width"}},
       {"plant",
        {"ideal", "gravity", "mu", "backlash", "servo", "load_cells", "tracker", "tip_force_sensor",
-        "tip_wrench"}},
+        "tip_wrench", "probe_radius"}},
       {"plant.servo", {"kp", "kd", "velocity_limit", "acceleration_limit"}},
       {"plant.load_cells", {"noise", "offset"}},
       {"plant.tracker",
@@ -514,6 +516,8 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
       {"plane", {"center", "axis"}},
       {"straight_tube", {"center", "axis", "radius", "length"}},
       {"curved_tube", {"center", "rpy", "radius", "bend_radius", "bend_angle"}},
+      {"block", {"center", "rpy", "size", "inclusion"}},
+      {"diamond_block", {"center", "rpy", "size", "diamond", "inclusion"}},
   };
   std::vector<std::string> kind_names;
   const std::vector<std::string>* geometry = nullptr;
@@ -523,7 +527,7 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
   }
   ObstacleSpec o;
   o.type = read_choice(c, type_field, "obstacle type", kind_names);
-  std::vector<std::string> allowed = {"type", "name", "stiffness", "appear", "disappear"};
+  std::vector<std::string> allowed = {"type", "name", "stiffness", "mu", "appear", "disappear", "law", "exponent"};
   allowed.insert(allowed.end(), geometry->begin(), geometry->end());
   const MapReader m(c, f, allowed);
   o.name = o.type + std::to_string(index + 1);
@@ -535,7 +539,39 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
   } else if (const auto x = m.optional("axis")) {
     o.axis = read_unit_axis(c, *x);
   }
-  if (o.type != "plane") o.radius = read_length(c, m.required("radius"), Sign::kPositive);
+  const bool block = o.type == "block" || o.type == "diamond_block";
+  if (o.type != "plane" && !block) o.radius = read_length(c, m.required("radius"), Sign::kPositive);
+  if (block) {
+    const Field sf = m.required("size", "the full extents [x, y, depth] of the block");
+    o.size = read_position(c, sf);
+    if (!(o.size.minCoeff() > 0.0)) fail(c, sf, "must be positive in every component");
+    if (const auto x = m.optional("rpy")) o.rpy = read_rpy(c, *x);
+    if (o.type == "diamond_block") {
+      const Field df = m.required("diamond", "diagonal_x, diagonal_y, height (and top)");
+      const MapReader dm(c, df, allowed_keys("environment.obstacles[].diamond"));
+      o.diamond_diagonals.x() = read_length(c, dm.required("diagonal_x"), Sign::kPositive);
+      o.diamond_diagonals.y() = read_length(c, dm.required("diagonal_y"), Sign::kPositive);
+      o.diamond_height = read_length(c, dm.required("height"), Sign::kPositive);
+      if (const auto x = dm.optional("top")) {
+        o.diamond_top = read_si(c, *x, Sign::kNonNegative);
+        if (!(o.diamond_top < 1.0)) fail(c, *x, "must be in [0, 1) (got " + fmt(o.diamond_top) + ")");
+      }
+      if (o.diamond_diagonals.x() > o.size.x() || o.diamond_diagonals.y() > o.size.y()) {
+        fail(c, df, "the diamond must fit on the top face of the block (size " + fmt(o.size.x()) + " x " +
+                        fmt(o.size.y()) + " m)");
+      }
+    }
+    if (const auto inc = m.optional("inclusion")) {
+      const MapReader im(c, *inc, allowed_keys("environment.obstacles[].inclusion"));
+      o.inclusion_stiffness = read_si(c, im.required("stiffness"), Sign::kPositive);
+      if (const auto x = im.optional("point")) o.inclusion_point = read_position(c, *x);
+      if (const auto x = im.optional("axis")) {
+        o.inclusion_axis = read_unit_axis(c, *x);
+        if (std::abs(o.inclusion_axis.z()) > 1e-9) fail(c, *x, "must be parallel to the top face (z = 0)");
+      }
+      if (const auto x = im.optional("width")) o.inclusion_width = read_length(c, *x, Sign::kPositive);
+    }
+  }
   if (o.type == "straight_tube") {
     o.length = read_length(c, m.required("length"), Sign::kPositive);
   } else if (const auto x = m.optional("length")) {
@@ -552,6 +588,15 @@ ObstacleSpec read_obstacle(const Context& c, const Field& f, size_t index) {
     if (const auto x = m.optional("rpy")) o.rpy = read_rpy(c, *x);
   }
   if (const auto x = m.optional("stiffness")) o.stiffness = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("mu")) o.mu = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = m.optional("law")) o.law = read_choice(c, *x, "contact law", {"linear", "hunt_crossley"});
+  if (const auto x = m.optional("exponent")) {
+    o.exponent = read_si(c, *x, Sign::kPositive);
+    if (!(o.exponent > 1.0 && o.exponent <= 3.0)) fail(c, *x, "must be in (1, 3] (got " + fmt(o.exponent) + ")");
+  }
+  if (o.inclusion_stiffness > 0.0 && !(o.stiffness > 0.0)) {
+    fail(c, *m.optional("inclusion"), "an embedded tube needs a soft block (stiffness > 0)");
+  }
   if (const auto x = m.optional("appear")) o.appear = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = m.optional("disappear")) {
     o.disappear = read_si(c, *x, Sign::kPositive);
@@ -625,6 +670,7 @@ void read_plant(const Context& c, const Field& f, PlantSpec& p) {
     if (const auto x = tm.optional("five_dof")) k.five_dof = read_bool(c, *x);
   }
   if (const auto x = m.optional("tip_force_sensor")) p.tip_force_sensor = read_bool(c, *x);
+  if (const auto x = m.optional("probe_radius")) p.probe_radius = read_length(c, *x, Sign::kNonNegative);
   if (const auto w = m.optional("tip_wrench")) {
     const MapReader wm(c, *w, allowed_keys("plant.tip_wrench"));
     const std::vector<Field> items = read_list(
@@ -1289,11 +1335,38 @@ std::string scenario_to_yaml(const Scenario& s) {
       e << YAML::Key << "center" << YAML::Value;
       emit_vec3(e, o.center);
     }
-    if (o.type != "sphere" && o.type != "curved_tube") {
+    if (o.type != "sphere" && o.type != "curved_tube" && o.type != "block" && o.type != "diamond_block") {
       e << YAML::Key << "axis" << YAML::Value;
       emit_vec3(e, o.axis);
     }
-    if (o.type != "plane") kn(e, "radius", o.radius);
+    const bool block = o.type == "block" || o.type == "diamond_block";
+    if (o.type != "plane" && !block) kn(e, "radius", o.radius);
+    if (block) {
+      e << YAML::Key << "rpy" << YAML::Value;
+      emit_vec3(e, o.rpy);
+      e << YAML::Key << "size" << YAML::Value;
+      emit_vec3(e, o.size);
+    }
+    if (o.type == "diamond_block") {
+      e << YAML::Key << "diamond" << YAML::Value << YAML::BeginMap;
+      kn(e, "diagonal_x", o.diamond_diagonals.x());
+      kn(e, "diagonal_y", o.diamond_diagonals.y());
+      kn(e, "height", o.diamond_height);
+      kn(e, "top", o.diamond_top);
+      e << YAML::EndMap;
+    }
+    if (block && o.inclusion_stiffness > 0.0) {
+      e << YAML::Key << "inclusion" << YAML::Value << YAML::BeginMap;
+      kn(e, "stiffness", o.inclusion_stiffness);
+      e << YAML::Key << "point" << YAML::Value;
+      emit_vec3(e, o.inclusion_point);
+      e << YAML::Key << "axis" << YAML::Value;
+      emit_vec3(e, o.inclusion_axis);
+      kn(e, "width", o.inclusion_width);
+      e << YAML::EndMap;
+    }
+    kv(e, "law", o.law);
+    kn(e, "exponent", o.exponent);
     if (o.type == "cylinder" || o.type == "straight_tube") kn(e, "length", o.length);
     if (o.type == "curved_tube") {
       kn(e, "bend_radius", o.bend_radius);
@@ -1302,6 +1375,7 @@ std::string scenario_to_yaml(const Scenario& s) {
       emit_vec3(e, o.rpy);
     }
     kn(e, "stiffness", o.stiffness);
+    kn(e, "mu", o.mu);
     kn(e, "appear", o.appear);
     kn(e, "disappear", o.disappear);
     e << YAML::EndMap;
@@ -1335,6 +1409,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   kv(e, "five_dof", p.tracker.five_dof);
   e << YAML::EndMap;
   kv(e, "tip_force_sensor", p.tip_force_sensor);
+  kn(e, "probe_radius", p.probe_radius);
   e << YAML::Key << "tip_wrench" << YAML::Value << YAML::BeginMap << YAML::Key << "wrench"
     << YAML::Value;
   emit_vector(e, p.tip_wrench.data(), 6);

@@ -21,6 +21,8 @@ sim::ObstacleKind obstacle_kind(const std::string& type) {
   if (type == "plane") return sim::ObstacleKind::kPlane;
   if (type == "straight_tube") return sim::ObstacleKind::kStraightTube;
   if (type == "curved_tube") return sim::ObstacleKind::kCurvedTube;
+  if (type == "block") return sim::ObstacleKind::kBlock;
+  if (type == "diamond_block") return sim::ObstacleKind::kDiamondBlock;
   throw InputError("environment.obstacles: unknown type '" + type + "'");
 }
 
@@ -64,6 +66,7 @@ sim::PlantOptions plant_options(const Scenario& sc) {
   o.load_cell.noise_rms = p.load_cell_noise;
   o.load_cell.offset = p.load_cell_offset;
   o.tip_force_torque = p.tip_force_sensor;
+  o.statics.probe_radius = p.probe_radius;
   for (const ObstacleSpec& s : sc.obstacles) {
     sim::Obstacle ob;
     ob.kind = obstacle_kind(s.type);
@@ -77,6 +80,19 @@ sim::PlantOptions plant_options(const Scenario& sc) {
     ob.X_WT.p = s.center;
     ob.X_WT.R = math::rot_z(s.rpy.z()) * math::rot_y(s.rpy.y()) * math::rot_x(s.rpy.x());
     ob.stiffness = s.stiffness;
+    ob.law = s.law == "hunt_crossley" ? sim::ContactLaw::kHuntCrossley : sim::ContactLaw::kLinear;
+    ob.exponent = s.exponent;
+    if (ob.kind == sim::ObstacleKind::kBlock || ob.kind == sim::ObstacleKind::kDiamondBlock) {
+      ob.size = s.size;
+      ob.diamond_diagonals = s.diamond_diagonals;
+      ob.diamond_height = s.diamond_height;
+      ob.diamond_top = s.diamond_top;
+      ob.inclusion_stiffness = s.inclusion_stiffness;
+      ob.inclusion_point_T = s.inclusion_point;
+      ob.inclusion_axis_T = s.inclusion_axis;
+      ob.inclusion_width = s.inclusion_width;
+    }
+    ob.mu = s.mu;
     // Scheduled obstacles exist from `appear` to `disappear` (PlantSimulation::schedule).
     ob.present = !(s.appear > 0.0);
     o.obstacles.push_back(ob);

@@ -27,7 +27,8 @@ struct Rates {
 
 /// An obstacle of the environment, world frame (kinds as in sim::ObstacleKind).
 struct ObstacleSpec {
-  std::string type = "sphere";  ///< sphere | cylinder | plane | straight_tube | curved_tube
+  std::string type = "sphere";  ///< sphere | cylinder | plane | straight_tube | curved_tube |
+                                ///< block | diamond_block
   std::string name;
   Vec3 center = Vec3::Zero();
   Vec3 axis = Vec3::UnitZ();
@@ -35,8 +36,24 @@ struct ObstacleSpec {
   double length = 0.0;
   double bend_radius = 0.0;
   double bend_angle = 0.0;
-  Vec3 rpy = Vec3::Zero();   ///< curved tube frame orientation (roll, pitch, yaw) [rad]
+  Vec3 rpy = Vec3::Zero();   ///< curved tube and block frame orientation (roll, pitch, yaw) [rad]
+  /// Soft contact law: "linear" or "hunt_crossley" (f = k d_ref (d/d_ref)^exponent, d_ref 1 mm).
+  std::string law = "linear";
+  double exponent = 1.5;
+  /// Blocks: full extents [x, y, depth] of the box in its frame (center: top-face centre) [m].
+  Vec3 size = Vec3::Zero();
+  /// Diamond block: rhombus diagonals along the frame's x and y, height, top-face scale.
+  Vec2 diamond_diagonals = Vec2::Zero();
+  double diamond_height = 0.0;
+  double diamond_top = 0.4;
+  /// Blocks: an embedded stiff tube (0: none): stiffness over its axis [N/m], a point on the
+  /// axis and its direction in the block frame, the width of the stiffening [m].
+  double inclusion_stiffness = 0.0;
+  Vec3 inclusion_point = Vec3::Zero();
+  Vec3 inclusion_axis = Vec3::UnitY();
+  double inclusion_width = 0.004;
   double stiffness = 0.0;    ///< 0 rigid, else N/m
+  double mu = 0.0;           ///< Coulomb friction of body contacts (stick/slip); 0 frictionless
   /// Optional time window [s] in which the obstacle exists (for impacts that come and go).
   double appear = 0.0;
   double disappear = 1e300;
@@ -66,6 +83,7 @@ struct PlantSpec {
   double load_cell_offset = 0.0;   ///< [N]
   TrackerSpec tracker;
   bool tip_force_sensor = false;
+  double probe_radius = 0.0;       ///< [m] probe sphere at the tool point (probe1seg: 5 mm); 0: none
   /// A constant tip wrench switched on during [start, stop) (e.g. a hanging weight) [N, N m].
   Vec6 tip_wrench = Vec6::Zero();
   double tip_wrench_start = 0.0;

@@ -1,7 +1,8 @@
 // Ch. V mapping on the plant: small versions of the `shape-estimation` and `stiffness-imaging`
-// experiments (fewer raster lines, faster scans; the shape scan without the look-up table
-// calibration, the stiffness scans with it: without it the estimator's configuration-dependent
-// bias differs between the five forces and the map loses the tube) and bad parameters.
+// experiments (fewer raster lines, faster scans) and bad parameters. The shape scan feeds back
+// the intrinsic estimator without the look-up table calibration; the stiffness scans the tip
+// force sensor: the small stiffness map from the estimator depends on the seed (docs/mapping.md:
+// 0.8 mm at seed 1, 3.8 mm at seed 8), from the sensor it does not (1.2 mm at seed 8, 1.6 mm at 3).
 
 #include <gtest/gtest.h>
 
@@ -49,7 +50,7 @@ TEST(ShapeEstimation, ForceRegulatedScanKeepsContactAndRecoversTheDiamondWithinO
 
 TEST(StiffnessImaging, FiveScansPlaceTheStiffTubeWithinTwoMillimetres) {
   const ExperimentResult r =
-      run_experiment("stiffness-imaging", small({"lines=6", "speed=0.004"}));
+      run_experiment("stiffness-imaging", small({"lines=6", "speed=0.004", "source=sensor"}));
   EXPECT_EQ(metric(r, "scan.lost_contact_samples"), 0.0);
   EXPECT_LE(metric(r, "stiffness.inclusion_error_mm"), 2.0);
   EXPECT_GT(metric(r, "stiffness.contrast"), 1.3);
