@@ -165,6 +165,7 @@ PageJson page_data(const ReportData& d) {
   j["plots"] = PageJson::array();
   for (const ReportPlot& p : d.plots) {
     PageJson pj = {{"id", figure_stem(p)}, {"title", p.title}, {"y_label", p.y_label}};
+    if (!p.x_label.empty()) pj["x_label"] = p.x_label;  // not time (e.g. frequency of a Bode plot)
     pj["time"] = PageJson::array();
     for (double t : p.time) pj["time"].push_back(t);
     pj["series"] = PageJson::array();

@@ -152,12 +152,12 @@ app::ReportData make_demo_report(const model::Robot& robot, const DemoReportOpti
 
   // Plots at the sample rate; contact onsets found here, at the finer rate.
   const int n_samples = static_cast<int>(std::lround(T_end * opt.sample_rate)) + 1;
-  app::ReportPlot theta{"configuration-theta", "Bending angles \u03b8", "angle", {}, {}, true};
-  app::ReportPlot delta{"configuration-delta", "Bending planes \u03b4", "angle", {}, {}, true};
-  app::ReportPlot q{"joints", "Backbone length changes q", "length change", {}, {}, true};
-  app::ReportPlot tip{"tip-position", "Tip position", "position", {}, {}, true};
-  app::ReportPlot clearance{"clearance", "Clearance to the sphere", "distance", {}, {}, true};
-  app::ReportPlot force{"contact-force", "Contact force on segment 2", "force", {}, {}, true};
+  app::ReportPlot theta{"configuration-theta", "Bending angles \u03b8", "angle", {}, {}, true, {}};
+  app::ReportPlot delta{"configuration-delta", "Bending planes \u03b4", "angle", {}, {}, true, {}};
+  app::ReportPlot q{"joints", "Backbone length changes q", "length change", {}, {}, true, {}};
+  app::ReportPlot tip{"tip-position", "Tip position", "position", {}, {}, true, {}};
+  app::ReportPlot clearance{"clearance", "Clearance to the sphere", "distance", {}, {}, true, {}};
+  app::ReportPlot force{"contact-force", "Contact force on segment 2", "force", {}, {}, true, {}};
   for (int i : robot.segment_stages()) {
     theta.series.push_back(
         {robot.psi_names()[static_cast<size_t>(robot.stage(i).psi_offset)], "rad", {}});

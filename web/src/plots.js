@@ -93,7 +93,9 @@ function make_chart(plot, data, store, card) {
     pxAlign: 0,
     scales: { x: { time: false } },
     series: [
-      { label: 'time', value: (u, v) => (v === null || v === undefined ? '\u2013' : `${v.toFixed(3)} s`) },
+      plot.x_label
+        ? { label: plot.x_label, value: (u, v) => (v === null || v === undefined ? '\u2013' : Number(v.toPrecision(6)).toString()) }
+        : { label: 'time', value: (u, v) => (v === null || v === undefined ? '\u2013' : `${v.toFixed(3)} s`) },
       ...plot.series.map((s) => ({
         label: s.name,
         stroke: s.colour,
@@ -105,7 +107,7 @@ function make_chart(plot, data, store, card) {
       })),
     ],
     axes: [
-      { ...AXIS, label: 'time [s]', labelSize: 22 },
+      { ...AXIS, label: plot.x_label || 'time [s]', labelSize: 22 },
       {
         ...AXIS, label: axis_label(plot, scale), labelSize: 22, size: 64,
         values: (u, ticks) => ticks.map((v) => Number((v * scale.factor).toPrecision(6)).toString()),

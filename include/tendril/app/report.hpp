@@ -91,10 +91,10 @@ struct ReportPlot {
   std::string y_label;       ///< quantity on the y axis, e.g. "angle"; the unit is added
   std::vector<double> time;  ///< [s], non-decreasing
   std::vector<ReportSeries> series;
-  /// Label of the x axis of the static figure; empty: "time [s]" (a Bode plot puts frequencies
-  /// in `time` and says so here).
-  std::string x_label;
   bool figure = true;  ///< also write a static SVG figure of this plot
+  /// Label of the x axis; empty: "time [s]" (a Bode plot puts frequencies in `time` and says
+  /// so here).
+  std::string x_label;
 };
 
 /// A check of summary.json: name, whether it passed, the value and its limit.
