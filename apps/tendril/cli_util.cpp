@@ -240,4 +240,18 @@ void print_matrix(std::ostream& out, const Eigen::Ref<const MatX>& m,
   table.print(out, indent);
 }
 
+void print_metrics_and_checks(std::ostream& out, const std::map<std::string, double>& metrics,
+                              const std::vector<app::CheckResult>& checks) {
+  Table m({"METRIC", "VALUE"});
+  for (const auto& [k, v] : metrics) m.add_row({k, format_number(v, 6)});
+  m.print(out);
+  if (checks.empty()) return;
+  Table c({"CHECK", "OK", "VALUE", "LIMIT"});
+  for (const app::CheckResult& r : checks) {
+    c.add_row({r.name, r.ok ? "yes" : "NO", format_number(r.value, 6), format_number(r.limit, 6)});
+  }
+  out << "\n";
+  c.print(out);
+}
+
 }  // namespace tendril::cli

@@ -5,9 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include <iosfwd>
+#include <map>
 #include <string>
 #include <vector>
 
+#include "tendril/app/runner.hpp"
 #include "tendril/math/types.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/model/robot.hpp"
@@ -94,6 +96,11 @@ class Table {
   std::vector<std::string> header_;
   std::vector<std::vector<std::string>> rows_;
 };
+
+/// Prints the metrics (name, value) and, if any, the checks (name, ok, value, limit) of a run
+/// or an experiment as two tables separated by a blank line.
+void print_metrics_and_checks(std::ostream& out, const std::map<std::string, double>& metrics,
+                              const std::vector<app::CheckResult>& checks);
 
 /// Prints a matrix as a table with row and column labels (labels may be empty: indices).
 void print_matrix(std::ostream& out, const Eigen::Ref<const MatX>& m,

@@ -27,14 +27,8 @@ struct ExperimentCmdOptions {
   bool no_files = false;
 };
 
-std::string number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(6) << v;
-  return os.str();
-}
-
 std::string cell_text(const app::ExperimentValue& v) {
-  if (const double* d = std::get_if<double>(&v)) return number(*d);
+  if (const double* d = std::get_if<double>(&v)) return format_number(*d);
   return std::get<std::string>(v);
 }
 
@@ -60,7 +54,7 @@ int run_experiment_cmd(Context& ctx, const ExperimentCmdOptions& o) {
     ctx.out() << app::experiment_json(r);
   } else {
     ctx.out() << "experiment " << r.experiment << " (seed " << r.seed << ", " << r.trials << " trials) in "
-              << number(r.wall_time_s) << " s\n";
+              << format_number(r.wall_time_s) << " s\n";
     for (const std::string& n : r.notes) ctx.out() << "note: " << n << "\n";
     if (!r.rows.empty()) {
       std::vector<std::string> columns;
@@ -77,17 +71,8 @@ int run_experiment_cmd(Context& ctx, const ExperimentCmdOptions& o) {
       ctx.out() << "\n";
       rows.print(ctx.out());
     }
-    Table metrics({"METRIC", "VALUE"});
-    for (const auto& [k, v] : r.metrics) metrics.add_row({k, number(v)});
     ctx.out() << "\n";
-    metrics.print(ctx.out());
-    if (!r.checks.empty()) {
-      Table checks({"CHECK", "OK", "VALUE", "LIMIT"});
-      for (const app::CheckResult& c : r.checks)
-        checks.add_row({c.name, c.ok ? "yes" : "NO", number(c.value), number(c.limit)});
-      ctx.out() << "\n";
-      checks.print(ctx.out());
-    }
+    print_metrics_and_checks(ctx.out(), r.metrics, r.checks);
     if (!r.dir.empty()) {
       ctx.out() << "folder: " << r.dir.string() << "\n";
       ctx.out() << "report: " << (r.dir / "report.html").string() << "\n";
@@ -100,7 +85,7 @@ void setup_experiment(CLI::App& app, Context& ctx) {
   auto* cmd = app.add_subcommand("experiment", "Run a built-in experiment (a sweep of many runs) and write its folder");
   auto o = std::make_shared<ExperimentCmdOptions>();
   cmd->add_option("NAME", o->name, "Experiment name (see `tendril experiments`)")->required();
-  cmd->add_option("--trials", o->trials, "Trials per case (default: the experiment's own)")->check(CLI::PositiveNumber);
+  cmd->add_option("--trials", o->trials, "Trials per case (default: the experiment's own)")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", o->seed, "Seed of the sweep; trial i uses a seed derived from it (default 1)");
   cmd->add_option("--out", o->out, "Folder (default runs/<experiment>-<time>)");
   cmd->add_option("--set", o->set, "Override a field of every scenario the experiment runs: key.path=value (repeatable)");

@@ -27,12 +27,6 @@ struct RunCmdOptions {
   bool no_report = false;
 };
 
-std::string number(double v) {
-  std::ostringstream os;
-  os << std::setprecision(6) << v;
-  return os.str();
-}
-
 int run_run(Context& ctx, const RunCmdOptions& o) {
   std::vector<std::string> overrides = o.set;
   if (o.seed >= 0) overrides.push_back("seed=" + std::to_string(o.seed));
@@ -47,23 +41,13 @@ int run_run(Context& ctx, const RunCmdOptions& o) {
   if (o.json) {
     ctx.out() << app::summary_json(r);
   } else {
-    ctx.out() << "scenario " << r.scenario << " (seed " << r.seed << "): " << number(r.simulated_time_s)
-              << " s simulated in " << number(r.wall_time_s) << " s ("
-              << number(r.simulated_time_s / std::max(r.wall_time_s, 1e-9)) << "x real time)\n";
-    Table metrics({"METRIC", "VALUE"});
-    for (const auto& [k, v] : r.metrics) metrics.add_row({k, number(v)});
-    metrics.print(ctx.out());
-    if (!r.checks.empty()) {
-      Table checks({"CHECK", "OK", "VALUE", "LIMIT"});
-      for (const app::CheckResult& c : r.checks) {
-        checks.add_row({c.name, c.ok ? "yes" : "NO", number(c.value), number(c.limit)});
-      }
-      ctx.out() << "\n";
-      checks.print(ctx.out());
-    }
+    ctx.out() << "scenario " << r.scenario << " (seed " << r.seed << "): " << format_number(r.simulated_time_s)
+              << " s simulated in " << format_number(r.wall_time_s) << " s ("
+              << format_number(r.simulated_time_s / std::max(r.wall_time_s, 1e-9)) << "x real time)\n";
+    print_metrics_and_checks(ctx.out(), r.metrics, r.checks);
     for (const std::string& e : r.events) ctx.out() << "event: " << e << "\n";
     if (o.real_time) {
-      ctx.out() << "real time: " << r.overruns << " overruns, period jitter " << number(r.period_jitter_s * 1e6)
+      ctx.out() << "real time: " << r.overruns << " overruns, period jitter " << format_number(r.period_jitter_s * 1e6)
                 << " us RMS\n";
     }
     ctx.out() << "run folder: " << r.dir.string() << "\n";

@@ -19,7 +19,6 @@ namespace {
 /// The built-in experiments, one line each: name, one-line description, default trials, entry.
 std::vector<ExperimentInfo> make_table() {
   const ExperimentInfo table[] = {
-      {"", "", 0, nullptr},  // (keeps the array non-empty; skipped below)
       {"collision-stats", "SMD collision detection on the plant: false alarms in free motion, detection rate, latency and location per segment, dual-contact discrimination (Ch. IV)", 50, &experiments::run_collision_stats},
       {"contact-estimation", "Algorithm 5 on the plant per segment and contact disk: mean SMD per guessed disk, estimated disk and sigma (Tables IV.1-IV.3)", 5, &experiments::run_contact_estimation},
       {"csc-phase-lag", "configuration-space controller: phase lag and amplitude ratio of sinusoids 0.1-2 Hz on each theta and delta of bajo3seg, with and without the CSC (Figs. III.3-III.5)", 1, &experiments::run_csc_phase_lag},
@@ -30,7 +29,7 @@ std::vector<ExperimentInfo> make_table() {
   };
   std::map<std::string, ExperimentInfo> sorted;
   for (const ExperimentInfo& e : table) {
-    if (e.run != nullptr) sorted.emplace(e.name, e);
+    sorted.emplace(e.name, e);
   }
   std::vector<ExperimentInfo> out;
   for (const auto& [name, e] : sorted) out.push_back(e);

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -115,14 +116,15 @@ void expect_matrix(const Json& m, size_t rows, size_t cols, const std::string& w
 TEST(CliHelp, EveryCommandHasHelpAndExitsZero) {
   const Result top = run_tendril({"--help"});
   EXPECT_EQ(top.status, 0);
-  for (const char* cmd : {"robots", "robot", "fk", "run", "scenarios"}) {
+  for (const char* cmd : {"robots", "robot", "fk", "run", "scenarios", "experiment", "experiments"}) {
     EXPECT_NE(top.out.find(cmd), std::string::npos) << cmd << " missing from --help";
   }
   if (TENDRIL_HAS_BENCH) {  // the bench command exists only in builds with the benchmarks
     EXPECT_NE(top.out.find("bench"), std::string::npos) << "bench missing from --help";
   }
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-           {"robots", "--help"}, {"robot", "show", "--help"}, {"fk", "--help"}}) {
+           {"robots", "--help"}, {"robot", "show", "--help"}, {"fk", "--help"}, {"experiment", "--help"},
+           {"experiments", "--help"}}) {
     const Result r = run_tendril(args);
     EXPECT_EQ(r.status, 0) << args[0];
     EXPECT_NE(r.out.find("--json"), std::string::npos) << args[0];
@@ -422,6 +424,33 @@ TEST(CliScenarios, JsonListsTheBuiltInScenarios) {
   bool has_default = false;
   for (const Json& s : j["scenarios"]) has_default |= s["name"] == "default";
   EXPECT_TRUE(has_default);
+}
+
+TEST(CliExperiments, JsonListsTheIssueExperiments) {
+  const Result r = run_tendril({"experiments", "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = Json::parse(r.out);
+  std::set<std::string> names;
+  for (const Json& e : j.at("experiments")) {
+    names.insert(e.at("name").get<std::string>());
+    EXPECT_GE(e.at("default_trials").get<int>(), 1);
+  }
+  for (const char* n : {"collision-stats", "contact-estimation", "csc-phase-lag", "force-regulation",
+                        "shape-estimation", "stiffness-imaging"}) {
+    EXPECT_TRUE(names.count(n)) << n << " missing from tendril experiments";
+  }
+}
+
+TEST(CliExperiment, UnknownNameIsBadInputListingTheKnownOnes) {
+  const Result r = run_tendril({"experiment", "no-such-sweep"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("unknown name 'no-such-sweep'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("collision-stats"), std::string::npos) << r.err;
+}
+
+TEST(CliExperiment, ZeroTrialsOrANegativeSeedIsBadInput) {
+  expect_input_error(run_tendril({"experiment", "collision-stats", "--trials", "0"}));
+  expect_input_error(run_tendril({"experiment", "collision-stats", "--seed", "-3"}));
 }
 
 }  // namespace
