@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tendril/app/experiment.hpp"
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/statics/actuation.hpp"
@@ -144,6 +145,7 @@ bool ForceTrialOptions::is_valid(const Robot& robot, std::string* why) const {
   if (!(push_direction.norm() > 1e-9) || !push_direction.allFinite()) return fail("push_direction: must be non-zero");
   if (!(force >= 0.0) || !std::isfinite(force)) return fail("force: must be >= 0");
   if (!(step_time >= 0.0) || !(duration > step_time)) return fail("duration: must exceed step_time");
+  if (!(ramp_time >= 0.0) || ramp_time > duration - step_time) return fail("ramp_time: must be in [0, duration - step_time]");
   if (!(settle_window > 0.0) || settle_window > duration - step_time) return fail("settle_window: must be in (0, duration - step_time]");
   if (!(block_stiffness > 0.0)) return fail("block_stiffness: must be positive");
   if (!(approach_gap >= 0.0)) return fail("approach_gap: must be >= 0");
@@ -199,6 +201,7 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   control::IntrinsicWrenchSensor sensor(robot, o.sensing,
                                         o.table ? std::vector<const statics::UncertaintyTable*>{o.table}
                                                 : std::vector<const statics::UncertaintyTable*>{});
+  sensor.set_force_calibration(o.force_calibration);
   if (robot.num_segments() != 1 && o.table) {
     throw InputError("force trial: one uncertainty table per segment is needed; give none or use a one-segment robot");
   }
@@ -224,14 +227,21 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   double peak = 0.0;
   for (int k = 0; k < n; ++k, t = k * dt) {
     plant.read(t, dt);
-    const double f_ref = t >= o.step_time ? o.force : 0.0;
+    double f_ref = t >= o.step_time ? o.force : 0.0;
+    if (o.ramp_time > 0.0 && t >= o.step_time) f_ref = o.force * std::min(1.0, (t - o.step_time) / o.ramp_time);
     if (k % div_force == 0) {
       w_ref.setZero();
       w_ref.head<3>() = -f_ref * d;
+      plant.joint_efforts(tau);
+      tau = -tau;  // tension-positive load cells -> push-positive actuation forces
+      const Vec6 w_est = sensor.update(hc.psi(), hc.state().psi_dot, tau, prior);
+      if (t >= o.step_time) {
+        r.raw_estimate.push_back(sensor.raw().head<3>());
+        r.true_force.push_back(R_WB.transpose() * plant.equilibrium().probe_force_W);
+        r.direction.push_back(sensor.direction(robot.num_segments() - 1));
+      }
       if (o.source == control::WrenchSource::kEstimator) {
-        plant.joint_efforts(tau);
-        tau = -tau;  // tension-positive load cells -> push-positive actuation forces
-        w_s = sensor.update(hc.psi(), hc.state().psi_dot, tau, prior);
+        w_s = w_est;
       } else {
         if (ft < 0) throw InputError("force trial: source sensor: the plant has no tip force sensor");
         Vec6 F_W;
@@ -291,6 +301,116 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   r.sse = std::abs(r.steady_true - o.force);
   r.estimate_error = std::abs(r.steady_est - r.steady_true);
   return r;
+}
+
+ForceCalibrationResult calibrate_force_estimator(const Robot& robot, const ForceCalibrationOptions& o,
+                                                 std::uint64_t seed) {
+  if (robot.num_segments() < 1) throw InputError("force calibration: the robot has no segment");
+  if (!(o.max_force > 0.0) || !(o.ramp_time > 0.0) || !(o.hold_time > 0.0) || !(o.block_stiffness > 0.0) ||
+      !(o.ridge > 0.0)) {
+    throw InputError("force calibration: max_force, ramp_time, hold_time, block_stiffness, ridge: must be positive");
+  }
+  if (o.directions.empty() || o.deltas.empty()) throw InputError("force calibration: directions, deltas: must not be empty");
+  std::vector<double> thetas = o.thetas;
+  if (thetas.empty()) {
+    for (int d = 15; d <= 85; d += 10) thetas.push_back(d * 3.14159265358979323846 / 180.0);
+  }
+  std::sort(thetas.begin(), thetas.end());
+  const model::Stage& st = robot.stage(robot.segment_stages().back());
+  using Mat34 = Eigen::Matrix<double, 3, 4>;
+  using Mat4 = Eigen::Matrix<double, 4, 4>;
+  // fits[delta][theta][direction]
+  const size_t nt = thetas.size(), nd = o.deltas.size();
+  std::vector<Mat34> fit(nd * nt * 2, Mat34::Zero());
+  std::vector<bool> have(nd * nt * 2, false);
+  ForceCalibrationResult out{statics::UncertaintyTable(o.grid, 12, st.name), 0, 0, 0.0, 0.0};
+  Mat34 prior_A = Mat34::Zero();
+  prior_A.leftCols<3>().setIdentity();
+  double se_before = 0.0, se_after = 0.0;
+  std::vector<std::pair<Eigen::Vector4d, Vec3>> samples[2];
+  for (size_t id = 0; id < nd; ++id) {
+    for (size_t it = 0; it < nt; ++it) {
+      samples[0].clear();
+      samples[1].clear();
+      for (size_t k = 0; k < o.directions.size(); ++k) {
+        ForceTrialOptions t = o.trial;
+        if (t.psi0.size() != robot.num_psi()) t.psi0 = robot.psi_home();
+        t.psi0[st.psi_offset] = thetas[it];
+        t.psi0[st.psi_offset + 1] = o.deltas[id];
+        t.push_direction = o.directions[k];
+        t.force = o.max_force;
+        t.ramp_time = o.ramp_time;
+        t.duration = t.step_time + o.ramp_time + o.hold_time;
+        t.settle_window = o.hold_time;
+        t.block_stiffness = o.block_stiffness;
+        t.source = control::WrenchSource::kSensor;
+        t.force_calibration = nullptr;
+        const ForceTrialResult r = run_force_trial(robot, t, derive_seed(seed, out.trials));
+        ++out.trials;
+        for (size_t i = 0; i < r.raw_estimate.size(); ++i) {
+          Eigen::Vector4d x;
+          x << r.raw_estimate[i], 1.0;
+          samples[static_cast<int>(r.direction[i])].push_back({x, r.true_force[i]});
+        }
+      }
+      for (int dir = 0; dir < 2; ++dir) {
+        if (samples[dir].size() < 8) continue;
+        Mat4 S_xx = o.ridge * Mat4::Identity();
+        Mat34 S_yx = o.ridge * prior_A;
+        for (const auto& [x, y] : samples[dir]) {
+          S_xx.noalias() += x * x.transpose();
+          S_yx.noalias() += y * x.transpose();
+        }
+        const Mat34 A = S_yx * S_xx.inverse();
+        const size_t idx = (id * nt + it) * 2 + static_cast<size_t>(dir);
+        fit[idx] = A;
+        have[idx] = true;
+        for (const auto& [x, y] : samples[dir]) {
+          se_before += (x.head<3>() - y).squaredNorm();
+          se_after += (A * x - y).squaredNorm();
+          ++out.samples;
+        }
+      }
+    }
+  }
+  // A direction without samples takes the other's fit; a configuration without any, identity.
+  for (size_t c = 0; c < nd * nt; ++c) {
+    for (int dir = 0; dir < 2; ++dir) {
+      const size_t a = c * 2 + static_cast<size_t>(dir), b = c * 2 + static_cast<size_t>(1 - dir);
+      if (!have[a]) fit[a] = have[b] ? fit[b] : prior_A;
+    }
+  }
+  const statics::UncertaintyGrid& g = o.grid;
+  Eigen::Matrix<double, 12, 1> v;
+  for (int dir = 0; dir < 2; ++dir) {
+    for (int i = 0; i < g.theta_nodes(); ++i) {
+      const double th = g.theta_min + (g.theta_max - g.theta_min) * i / g.theta_cells;
+      size_t hi = 0;
+      while (hi < nt && thetas[hi] < th) ++hi;
+      const size_t lo = hi == 0 ? 0 : hi - 1;
+      const size_t h2 = std::min(hi, nt - 1);
+      const double w = (h2 == lo || thetas[h2] == thetas[lo]) ? 0.0 : (th - thetas[lo]) / (thetas[h2] - thetas[lo]);
+      for (int j = 0; j < g.delta_nodes(); ++j) {
+        const double de = g.delta_min + (g.delta_max - g.delta_min) * j / g.delta_cells;
+        size_t id = 0;
+        for (size_t q = 1; q < nd; ++q) {
+          if (std::abs(o.deltas[q] - de) < std::abs(o.deltas[id] - de)) id = q;
+        }
+        const Mat34 A = (1.0 - w) * fit[(id * nt + lo) * 2 + static_cast<size_t>(dir)] +
+                        w * fit[(id * nt + h2) * 2 + static_cast<size_t>(dir)];
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) v[3 * r + c] = A(r, c);
+          v[9 + r] = A(r, 3);
+        }
+        out.table.set_node(static_cast<statics::MotionDirection>(dir), i, j, v);
+      }
+    }
+  }
+  if (out.samples > 0) {
+    out.rms_before = std::sqrt(se_before / out.samples);
+    out.rms_after = std::sqrt(se_after / out.samples);
+  }
+  return out;
 }
 
 }  // namespace tendril::app

@@ -70,6 +70,31 @@ TEST(ForceRegulation, CalibratedTableReducesTheEstimatorError) {
   RecordProperty("sse_table_g", std::to_string(lut.sse / kGram));
 }
 
+TEST(ForceRegulation, ForceCalibrationAgainstTheTipSensorReducesTheError) {
+  // Calibrated at 50 and 70 deg on a stiffer block, tested at 60 deg on the soft one.
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const CalibrationScanResult cal = narrow_scan(robot);
+  ForceCalibrationOptions f;
+  f.thetas = {50.0 * kDeg, 70.0 * kDeg};
+  f.directions = {Vec3::UnitX()};
+  f.trial.psi0 = start(robot, 90.0);
+  f.trial.table = &cal.table;
+  const ForceCalibrationResult fc = calibrate_force_estimator(robot, f, 13);
+  EXPECT_EQ(fc.trials, 2);
+  EXPECT_LT(fc.rms_after, 0.5 * fc.rms_before);
+  ForceTrialOptions o;
+  o.psi0 = start(robot, 60.0);
+  o.force = 10.0 * kGram;
+  o.duration = 2.5;
+  o.table = &cal.table;
+  const ForceTrialResult plain = run_force_trial(robot, o, 5);
+  o.force_calibration = &fc.table;
+  const ForceTrialResult calibrated = run_force_trial(robot, o, 5);
+  EXPECT_LT(calibrated.sse, 0.5 * plain.sse) << "table only " << plain.sse / kGram << " g, calibrated "
+                                              << calibrated.sse / kGram << " g";
+  EXPECT_FALSE(calibrated.contact_lost);
+}
+
 TEST(CalibrationScan, FrictionMakesTheTwoDirectionsDiffer) {
   const model::Robot robot = model::builtin_robot("probe1seg");
   const CalibrationScanResult cal = narrow_scan(robot);

@@ -60,6 +60,7 @@ struct ForceTrialOptions {
   Vec3 push_direction = Vec3::UnitX();  ///< direction the probe presses along ({0}, unit)
   double force = 0.098;                 ///< step magnitude [N] (10 g)
   double step_time = 0.5;               ///< [s] the reference steps from 0 to force
+  double ramp_time = 0.0;               ///< [s] 0: a step; else a linear ramp of this length
   double duration = 3.5;                ///< [s]
   double settle_window = 1.0;           ///< [s] at the end over which steady state is averaged
   double block_stiffness = 300.0;       ///< [N/m] silicone block
@@ -67,6 +68,8 @@ struct ForceTrialOptions {
   double probe_radius = 0.005;          ///< [m] (Ch. V probe)
   control::WrenchSource source = control::WrenchSource::kEstimator;
   const statics::UncertaintyTable* table = nullptr;  ///< V.14 table (estimator), may be null
+  /// Force calibration of the estimator (IntrinsicWrenchSensor::set_force_calibration), may be null.
+  const statics::UncertaintyTable* force_calibration = nullptr;
   control::HybridOptions hybrid;
   control::IntrinsicSensingOptions sensing;
   double force_rate = 200.0;            ///< [Hz] force loop
@@ -83,6 +86,10 @@ struct ForceTrialResult {
   std::vector<double> f_ref;    ///< reference pressing force [N] (magnitude along the direction)
   std::vector<double> f_true;   ///< plant's contact force on the probe along it [N]
   std::vector<double> f_est;    ///< fed-back force along it [N] (estimator or sensor)
+  /// At every force tick after the step: the estimator's force before its force calibration
+  /// and the plant's contact force, both {0} [N], and the estimator's direction of motion.
+  std::vector<Vec3> raw_estimate, true_force;
+  std::vector<statics::MotionDirection> direction;
   double rise_time = 0.0;       ///< 10 % -> 90 % of the final true force [s] (inf: not reached)
   double overshoot = 0.0;       ///< (max true - final) / final after the step, >= 0
   double steady_true = 0.0;     ///< mean true force over the settle window [N]
@@ -92,6 +99,38 @@ struct ForceTrialResult {
   bool contact_lost = false;    ///< the probe left the block after the step
   int plant_failures = 0;       ///< plant steps that did not converge
 };
+
+/// Force calibration of the intrinsic estimator against the tip force sensor, as any force
+/// sensor is calibrated (beyond the reference): at each calibration configuration the probe
+/// presses a stiff calibration block along each direction with tip-sensor feedback, ramping the
+/// force up to max_force; C, c0 of f = C f_est + c0 are fitted by least squares (ridge toward
+/// C = I, c0 = 0) per direction of motion, and filled into every node of the table, linearly
+/// interpolated over theta between the calibration configurations (delta: the nearest one).
+struct ForceCalibrationOptions {
+  std::vector<double> thetas;  ///< [rad] calibration configurations; empty: 15, 25, ... 85 deg
+  std::vector<double> deltas = {0.0};  ///< [rad]
+  std::vector<Vec3> directions = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY()};
+  double max_force = 0.2;        ///< [N]
+  double ramp_time = 1.2;        ///< [s]
+  double hold_time = 0.6;        ///< [s]
+  double block_stiffness = 1000.0;  ///< [N/m] calibration block
+  double ridge = 1e-4;           ///< [N^2]
+  ForceTrialOptions trial;       ///< template: psi0 (the other coordinates), plant, table, gains
+  statics::UncertaintyGrid grid;
+};
+
+struct ForceCalibrationResult {
+  statics::UncertaintyTable table;
+  int trials = 0;
+  int samples = 0;
+  double rms_before = 0.0;  ///< [N] |f_est - f_true| over the samples, uncorrected
+  double rms_after = 0.0;   ///< [N] after the fit
+};
+
+/// Runs the calibration; throws InputError for bad options.
+ForceCalibrationResult calibrate_force_estimator(const model::Robot& robot,
+                                                 const ForceCalibrationOptions& options,
+                                                 std::uint64_t seed);
 
 /// Runs one trial: homes the plant at q(psi0) + compensation, places the block where the true
 /// probe touches it (plus approach_gap), engages hybrid control with a point contact along the

@@ -49,6 +49,20 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   res.metrics["calibration.samples"] = cal.samples;
   res.metrics["calibration.simulated_time_s"] = cal.simulated_time;
 
+  // Force calibration of the estimator against the tip force sensor on a stiffer calibration
+  // block, at theta = 15, 25, ... 75 deg (between the trial configurations; beyond 75 deg the
+  // 75-degree fit holds), pressing along +x and +y (beyond the reference, docs/hybrid.md).
+  ForceCalibrationOptions fco;
+  for (int d = 15; d <= 75; d += 10) fco.thetas.push_back(d * kDeg);
+  fco.directions = {Vec3::UnitX(), Vec3::UnitY()};
+  fco.trial.psi0 = scan.psi_base;
+  fco.trial.table = &cal.table;
+  fco.trial.plant = plant;
+  if (!options.quiet) std::cerr << "force-regulation: calibrating the estimator against the tip sensor\n";
+  const ForceCalibrationResult fcal = calibrate_force_estimator(robot, fco, derive_seed(options.seed, 2000));
+  res.metrics["force_calibration.rms_before_g"] = fcal.rms_before / kGram;
+  res.metrics["force_calibration.rms_after_g"] = fcal.rms_after / kGram;
+
   struct Row {
     const char* axis;
     double theta_deg, force_g;
@@ -76,6 +90,9 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
     o.force = g.force_g * kGram;
     o.table = &cal.table;
     o.plant = plant;
+    // The same trial with the table only (V.14 as in the reference), then force-calibrated.
+    const ForceTrialResult r0 = run_force_trial(robot, o, derive_seed(options.seed, i));
+    o.force_calibration = &fcal.table;
     if (!options.quiet) {
       std::cerr << "force-regulation: " << g.axis << " theta " << g.theta_deg << " deg, " << g.force_g << " g\n";
     }
@@ -91,7 +108,9 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
         .add("overshoot", r.overshoot)
         .add("steady_force_g", r.steady_true / kGram)
         .add("steady_estimate_g", r.steady_est / kGram)
-        .add("contact_lost", r.contact_lost ? 1.0 : 0.0);
+        .add("contact_lost", r.contact_lost ? 1.0 : 0.0)
+        .add("sse_table_only_g", r0.sse / kGram)
+        .add("estimate_error_table_only_g", r0.estimate_error / kGram);
     res.rows.push_back(std::move(row));
     if (std::string(g.axis) == "x") {
       sse_x = std::max(sse_x, sse_g);
@@ -141,6 +160,7 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   add_check(res, "force.contact_lost_trials", "==", 0.0);
   res.notes.push_back("probe1seg against a silicone block of 300 N/m; plant defaults (line friction 0.1 over 45 deg, line compliance, load-cell noise 0.05 N)");
   res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables");
+  res.notes.push_back("estimator force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg); the *_table_only_g columns give the same trials with the table alone");
   res.notes.push_back("sse: |mean true contact force over the last second - reference|; rise time 10 % to 90 % of the true force");
   res.trials = static_cast<int>(grid.size());
   return res;
