@@ -44,3 +44,6 @@ tendril_test(app_collision_runner_test SOURCES collision_runner_test.cpp DEPS te
 tendril_test(app_experiment_test SOURCES experiment_test.cpp DEPS tendril::app nlohmann_json::nlohmann_json)
 # Ch. IV collision scenarios on the plant (online SMD/JFD in the runner).
 tendril_test(app_collision_scenarios_test SOURCES collision_scenarios_test.cpp DEPS tendril::app LABEL scenario)
+
+# Ch. V force regulation on the plant: calibration scan, force steps, estimator calibration.
+tendril_test(app_force_control_test SOURCES force_control_test.cpp DEPS tendril::app tendril::model LABEL scenario)
