@@ -181,6 +181,15 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options) {
   return o;
 }
 
+sensing::TrackerErrorModel tracker_error_model(const sim::TrackerOptions& tracker) {
+  sensing::TrackerErrorModel m;
+  m.jitter_position = tracker.jitter_rms_position;
+  m.jitter_angle = tracker.jitter_rms_angle;
+  m.bias_position = tracker.bias_rms_position();
+  m.bias_angle = tracker.bias_rms_angle();
+  return m;
+}
+
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());

@@ -95,6 +95,10 @@ bool add_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, d
 /// scenario (`plant.tracker.*`, SI units; other keys are rejected), with a random installation.
 sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options);
 
+/// The detector's error model of the tracker (SmdOptions::tracker: IV.15 gate, adaptive
+/// threshold) for the plant's tracker options: the detector knows its sensor's jitter and bias.
+sensing::TrackerErrorModel tracker_error_model(const sim::TrackerOptions& tracker);
+
 /// Median and a quantile (linear interpolation) of values (NaN when empty).
 double quantile(std::vector<double> values, double q);
 

@@ -61,6 +61,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     spec.tracker = tracker;
     spec.tracker.installation_seed = rng();
     spec.seed = rng();
+    spec.detector.smd.tracker = tracker_error_model(tracker);
     return spec;
   };
 

@@ -54,6 +54,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         spec.tracker = tracker;
         spec.tracker.installation_seed = rng();
         spec.seed = rng();
+        spec.detector.smd.tracker = tracker_error_model(tracker);
         const double sigma = L * d / intervals;
         place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec);
         const CollisionTrialOutcome o = run_collision_trial(robot, spec);
