@@ -353,8 +353,11 @@ ForceCalibrationResult calibrate_force_estimator(const Robot& robot, const Force
           samples[static_cast<int>(r.direction[i])].push_back({x, r.true_force[i]});
         }
       }
+      const size_t total = samples[0].size() + samples[1].size();
       for (int dir = 0; dir < 2; ++dir) {
-        if (samples[dir].size() < 8) continue;
+        // A direction seen only in transients (a few samples, little excitation) is not fitted;
+        // it takes the other direction's fit below.
+        if (samples[dir].size() < 100 || 5 * samples[dir].size() < total) continue;
         Mat4 S_xx = o.ridge * Mat4::Identity();
         Mat34 S_yx = o.ridge * prior_A;
         for (const auto& [x, y] : samples[dir]) {

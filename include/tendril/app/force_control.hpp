@@ -104,7 +104,8 @@ struct ForceTrialResult {
 /// sensor is calibrated (beyond the reference): at each calibration configuration the probe
 /// presses a stiff calibration block along each direction with tip-sensor feedback, ramping the
 /// force up to max_force; C, c0 of f = C f_est + c0 are fitted by least squares (ridge toward
-/// C = I, c0 = 0) per direction of motion, and filled into every node of the table, linearly
+/// C = I, c0 = 0) per direction of motion (a direction with fewer than 100 samples or 20 % of a
+/// configuration's takes the other's fit), and filled into every node of the table, linearly
 /// interpolated over theta between the calibration configurations (delta: the nearest one).
 struct ForceCalibrationOptions {
   std::vector<double> thetas;  ///< [rad] calibration configurations; empty: 15, 25, ... 85 deg

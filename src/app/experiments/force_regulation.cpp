@@ -90,6 +90,9 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
     o.force = g.force_g * kGram;
     o.table = &cal.table;
     o.plant = plant;
+    // K_f,p = 10 /s: the y rows at theta = 40 deg rise in 1.6 s with the default 6 /s (the model
+    // underestimates the compliance in delta there); x rows stay without overshoot.
+    o.hybrid.kp_force = 10.0;
     // The same trial with the table only (V.14 as in the reference), then force-calibrated.
     const ForceTrialResult r0 = run_force_trial(robot, o, derive_seed(options.seed, i));
     o.force_calibration = &fcal.table;
@@ -160,7 +163,7 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   add_check(res, "force.contact_lost_trials", "==", 0.0);
   res.notes.push_back("probe1seg against a silicone block of 300 N/m; plant defaults (line friction 0.1 over 45 deg, line compliance, load-cell noise 0.05 N)");
   res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables");
-  res.notes.push_back("estimator force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg); the *_table_only_g columns give the same trials with the table alone");
+  res.notes.push_back("force gain K_f,p = 10 /s, no integral term; estimator force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg); the *_table_only_g columns give the same trials with the table alone");
   res.notes.push_back("sse: |mean true contact force over the last second - reference|; rise time 10 % to 90 % of the true force");
   res.trials = static_cast<int>(grid.size());
   return res;
