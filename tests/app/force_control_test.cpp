@@ -2,6 +2,7 @@
 // hybrid controller against a soft block. Short runs; label `scenario`.
 
 #include "tendril/app/force_control.hpp"
+#include "tendril/app/experiment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -93,6 +94,19 @@ TEST(ForceRegulation, ForceCalibrationAgainstTheTipSensorReducesTheError) {
   EXPECT_LT(calibrated.sse, 0.5 * plain.sse) << "table only " << plain.sse / kGram << " g, calibrated "
                                               << calibrated.sse / kGram << " g";
   EXPECT_FALSE(calibrated.contact_lost);
+}
+
+TEST(ForceRegulationExperiment, MeetsTheFiguresOfIssue8) {
+  // Tables V.2-V.3 reproduced on the plant: sse <= 1 g in x, <= 2 g in y, rise <= 1.2 s,
+  // overshoot <= 30 %, no contact lost (the experiment's own checks).
+  ExperimentOptions o;
+  o.seed = 1;
+  o.quiet = true;
+  o.write_files = false;
+  const ExperimentResult r = run_experiment("force-regulation", o);
+  ASSERT_EQ(r.rows.size(), 12u);
+  for (const CheckResult& c : r.checks) EXPECT_TRUE(c.ok) << c.name << ": " << c.value;
+  EXPECT_GE(r.plots.size(), 4u);
 }
 
 TEST(CalibrationScan, FrictionMakesTheTwoDirectionsDiffer) {
