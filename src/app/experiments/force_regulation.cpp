@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <string>
 
 #include "experiments.hpp"
@@ -43,7 +42,6 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   scan.sweep_time = 4.0;
   scan.psi_base = robot.psi_home();
   scan.psi_base[robot.psi_index("insertion")] = 0.01;
-  if (!options.quiet) std::cerr << "force-regulation: calibrating the look-up table (workspace scan)\n";
   const CalibrationScanResult cal =
       calibrate_uncertainty_table(robot, plant, scan, derive_seed(options.seed, 1000));
   res.metrics["calibration.samples"] = cal.samples;
@@ -58,7 +56,6 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   fco.trial.psi0 = scan.psi_base;
   fco.trial.table = &cal.table;
   fco.trial.plant = plant;
-  if (!options.quiet) std::cerr << "force-regulation: calibrating the estimator against the tip sensor\n";
   const ForceCalibrationResult fcal = calibrate_force_estimator(robot, fco, derive_seed(options.seed, 2000));
   res.metrics["force_calibration.rms_before_g"] = fcal.rms_before / kGram;
   res.metrics["force_calibration.rms_after_g"] = fcal.rms_after / kGram;
@@ -96,9 +93,6 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
     // The same trial with the table only (V.14 as in the reference), then force-calibrated.
     const ForceTrialResult r0 = run_force_trial(robot, o, derive_seed(options.seed, i));
     o.force_calibration = &fcal.table;
-    if (!options.quiet) {
-      std::cerr << "force-regulation: " << g.axis << " theta " << g.theta_deg << " deg, " << g.force_g << " g\n";
-    }
     const ForceTrialResult r = run_force_trial(robot, o, derive_seed(options.seed, i));
     const double sse_g = r.sse / kGram, est_g = r.estimate_error / kGram;
     ExperimentRow row;
@@ -115,6 +109,7 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
         .add("sse_table_only_g", r0.sse / kGram)
         .add("estimate_error_table_only_g", r0.estimate_error / kGram);
     res.rows.push_back(std::move(row));
+    options.report_progress(static_cast<int>(i) + 1, static_cast<int>(grid.size()));
     if (std::string(g.axis) == "x") {
       sse_x = std::max(sse_x, sse_g);
     } else {
