@@ -694,7 +694,7 @@ const std::map<std::string, std::string>& bad_cases() {
       {"unknown_obstacle.yaml",
        "unknown_obstacle.yaml:4: environment.obstacles[0].type: unknown obstacle type 'cube' "
        "(allowed: sphere, "
-       "cylinder, plane, straight_tube, curved_tube)"},
+       "cylinder, plane, straight_tube, curved_tube, block, diamond_block)"},
       {"bad_check_op.yaml",
        "bad_check_op.yaml:4: checks[0].op: unknown comparison '=<' (allowed: <=, >=, <, >, ==)"},
       {"check_missing_metric.yaml",
