@@ -238,7 +238,8 @@ int CollisionMonitor::estimated_contacts(const VecX& psi_cmd, Estimated* out, in
   bool fk = false;
   for (int s = 0; s < nseg_ && n < capacity; ++s) {
     const sensing::SegmentCollision& c = det_.segments()[static_cast<size_t>(s)];
-    if (!c.located || !c.estimate.valid) continue;
+    // d0 is the no-contact guess: the location is not resolved, so nothing is drawn.
+    if (!c.located || !c.estimate.valid || c.estimate.disk == 0) continue;
     if (!fk) kinematics::forward_kinematics(robot_, ws_, psi_cmd);
     fk = true;
     const int st = robot_.segment_stages()[static_cast<size_t>(s)];
@@ -422,7 +423,9 @@ void CollisionMonitor::report(const Recorder& rec, const std::map<std::string, d
       fact = "no collision detected";
     }
     if (std::isfinite(t_true)) fact += "; plant contact from " + fmt("%.3f s", t_true);
-    if (c.located && c.estimate.valid) {
+    if (c.located && c.estimate.valid && c.estimate.disk == 0) {
+      fact += "; contact location not resolved (d0, the no-contact guess, fits best)";
+    } else if (c.located && c.estimate.valid) {
       fact += "; contact estimated at disk d" + std::to_string(c.estimate.disk) + ", sigma " +
               fmt("%.1f", c.estimate.sigma * 1e3) + " +- " + fmt("%.1f mm", c.estimate.sigma_std * 1e3);
     }

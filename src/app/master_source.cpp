@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "tendril/app/loop.hpp"
@@ -21,8 +22,10 @@ class CsvMaster final : public MasterSource {
   control::MasterSample sample(double t) const override {
     control::MasterSample s;
     if (rows_.empty()) return s;
-    size_t i = 0;
-    while (i + 1 < rows_.size() && rows_[i + 1].t <= t) ++i;
+    // The last row at or before t (the first row before the file starts), by bisection.
+    const auto after = std::upper_bound(rows_.begin(), rows_.end(), t,
+                                        [](double tt, const MasterRow& r) { return tt < r.t; });
+    const size_t i = after == rows_.begin() ? 0 : static_cast<size_t>(after - rows_.begin()) - 1;
     const MasterRow& a = rows_[i];
     if (i + 1 >= rows_.size() || t <= a.t) {
       s.X_mb_stylus = Pose{a.q.toRotationMatrix(), a.p};
