@@ -226,7 +226,9 @@ HybridController::HybridController(const Robot& robot, HybridOptions options)
   hi_ = robot.psi_max();
   K_ = MatX::Zero(n, n);
   J_w_ = MatX::Zero(6, n);
-  K_ldlt_ = Eigen::LDLT<MatX>(n);
+  // Sized by a first decomposition (of the identity), not by assigning LDLT<MatX>(n): that
+  // copies the never-set ComputationInfo of an undecomposed LDLT (undefined behaviour).
+  K_ldlt_.compute(MatX::Identity(n, n));
   rigid_.assign(static_cast<size_t>(n), true);
   for (const model::Stage& st : robot.stages()) {
     if (st.type != model::StageType::kSegment) continue;
