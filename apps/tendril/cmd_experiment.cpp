@@ -49,6 +49,7 @@ int run_experiment_cmd(Context& ctx, const ExperimentCmdOptions& o) {
       if (done == total) err << "\n";
     };
   }
+  if (!eo.quiet) eo.status = [&err](const std::string& line) { err << line << "\n"; };
   const app::ExperimentResult r = app::run_experiment(o.name, eo);
   if (o.json) {
     ctx.out() << app::experiment_json(r);
@@ -57,10 +58,7 @@ int run_experiment_cmd(Context& ctx, const ExperimentCmdOptions& o) {
               << format_number(r.wall_time_s) << " s\n";
     for (const std::string& n : r.notes) ctx.out() << "note: " << n << "\n";
     if (!r.rows.empty()) {
-      std::vector<std::string> columns;
-      for (const app::ExperimentRow& row : r.rows)
-        for (const auto& c : row.cells)
-          if (std::find(columns.begin(), columns.end(), c.first) == columns.end()) columns.push_back(c.first);
+      const std::vector<std::string> columns = app::experiment_columns(r);
       Table rows(columns);
       for (const app::ExperimentRow& row : r.rows) {
         std::vector<std::string> cells(columns.size());

@@ -112,13 +112,18 @@ std::string experiment_json(const ExperimentResult& r) {
   return j.dump(2) + "\n";
 }
 
-std::string experiment_csv(const ExperimentResult& r) {
+std::vector<std::string> experiment_columns(const ExperimentResult& r) {
   std::vector<std::string> columns;
   for (const ExperimentRow& row : r.rows) {
     for (const auto& cell : row.cells) {
       if (std::find(columns.begin(), columns.end(), cell.first) == columns.end()) columns.push_back(cell.first);
     }
   }
+  return columns;
+}
+
+std::string experiment_csv(const ExperimentResult& r) {
+  const std::vector<std::string> columns = experiment_columns(r);
   std::string out;
   for (size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + csv_field(columns[c]);
   out += "\n";

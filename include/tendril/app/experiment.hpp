@@ -30,7 +30,9 @@ struct ExperimentOptions {
   int trials = 0;                 ///< 0: the experiment's default
   std::uint64_t seed = 1;
   std::filesystem::path out_dir;  ///< empty: runs/<experiment>-<time>
-  bool quiet = false;             ///< no progress on standard error
+  /// Nothing on standard error. Experiments print nothing themselves: they report through
+  /// `progress` and `status`, which the command leaves empty when quiet.
+  bool quiet = false;
   bool write_files = true;        ///< false: result only (tests)
   /// `--set key=value` overrides passed to every scenario the experiment runs.
   std::vector<std::string> overrides;
@@ -39,6 +41,12 @@ struct ExperimentOptions {
   /// Reports progress if a callback was given.
   void report_progress(int done, int total) const {
     if (progress) progress(done, total);
+  }
+  /// Called with a one-line status of a long stage ("calibrating ...") (may be empty).
+  std::function<void(const std::string& line)> status;
+  /// Reports a status line if a callback was given (experiments print nothing themselves).
+  void report_status(const std::string& line) const {
+    if (status) status(line);
   }
 };
 
@@ -98,6 +106,9 @@ void write_experiment_files(ExperimentResult& result, const std::filesystem::pat
 
 /// The JSON of INTERFACES.md: {"experiment", "seed", "trials", "metrics", "rows", "checks"}.
 std::string experiment_json(const ExperimentResult& result);
+
+/// The columns of the rows' table: the union of their columns in order of first appearance.
+std::vector<std::string> experiment_columns(const ExperimentResult& result);
 
 /// The rows as CSV: the union of the columns in order of first appearance, empty cells where a
 /// row lacks a column, numbers in shortest round-trip form, texts quoted when needed.

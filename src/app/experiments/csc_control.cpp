@@ -14,11 +14,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <iostream>
 #include <string>
 #include <vector>
 
+#include "../app_util.hpp"
 #include "../control_metrics.hpp"
 #include "experiments.hpp"
 #include "tendril/model/loader.hpp"
@@ -36,12 +35,6 @@ struct Controller {
 constexpr Controller kCsc{"csc", "csc", true};
 constexpr Controller kJoint{"joint", "joint", false};
 constexpr Controller kJointComp{"joint_comp", "joint", true};
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 RunResult run_builtin(const std::string& scenario, const Controller& c, std::vector<std::string> overrides,
                       const ExperimentOptions& options, std::uint64_t seed) {
@@ -91,11 +84,11 @@ ExperimentResult run_csc_phase_lag(const ExperimentOptions& options) {
     for (const Controller& c : controllers) {
       ReportSeries lag{std::string(c.name), "deg", {}}, ratio{std::string(c.name), "", {}};
       for (double f : freqs) {
-        if (!options.quiet) std::cerr << "csc-phase-lag: " << c.name << " " << coord << " " << f << " Hz\n";
+        options.report_status("csc-phase-lag: " + std::string(c.name) + " " + coord + " " + detail::shortest(f) + " Hz");
         const RunResult r = run_builtin(
             "csc-phase-lag-seg1-theta", c,
-            {"trajectory.coordinate=" + coord, "trajectory.frequency=" + num(f),
-             "duration=" + num(phase_lag_duration(f))},
+            {"trajectory.coordinate=" + coord, "trajectory.frequency=" + detail::shortest(f),
+             "duration=" + detail::shortest(phase_lag_duration(f))},
             options, derive_seed(options.seed, index++));
         const std::string key = std::string(c.name) + "." + coord + "." + detail::frequency_tag(f);
         // The scenario names its metrics after controller.type (csc / joint).
@@ -142,7 +135,7 @@ ExperimentResult run_csc_quintic(const ExperimentOptions& options) {
                                            "seg2.delta", "seg3.theta", "seg3.delta"};
   std::uint64_t index = 0;
   for (const Controller& c : {kCsc, kJoint, kJointComp}) {
-    if (!options.quiet) std::cerr << "csc-quintic: " << c.name << "\n";
+    options.report_status("csc-quintic: " + std::string(c.name));
     const RunResult r = run_builtin("csc-quintic", c, {}, options, derive_seed(options.seed, index++));
     for (const std::string& coord : coords) {
       const auto it = r.metrics.find("rms_error_deg." + std::string(c.type) + "." + coord);

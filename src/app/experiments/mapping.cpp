@@ -7,7 +7,6 @@
 // (the Ch. V look-up table for the estimator), lines=N (raster lines), speed=V [m/s].
 
 #include <cmath>
-#include <iostream>
 #include <limits>
 #include <memory>
 #include <string>
@@ -78,7 +77,7 @@ std::unique_ptr<CalibrationScanResult> calibrate(const model::Robot& robot, cons
   scan.sweep_time = 4.0;
   scan.psi_base = robot.psi_home();
   scan.psi_base[robot.psi_index("insertion")] = 0.02;
-  if (!options.quiet) std::cerr << name << ": calibrating the look-up table (workspace scan)\n";
+  options.report_status(std::string(name) + ": calibrating the look-up table (workspace scan)");
   auto cal = std::make_unique<CalibrationScanResult>(
       calibrate_uncertainty_table(robot, sim::PlantOptions{}, scan, derive_seed(options.seed, 1000)));
   res.metrics["calibration.samples"] = cal->samples;
@@ -130,7 +129,7 @@ ExperimentResult run_shape_estimation(const ExperimentOptions& options) {
     if (p.lines > 0) so.lines = p.lines;
     if (p.speed > 0.0) so.speed = p.speed;
     so.seed = derive_seed(options.seed, static_cast<std::uint64_t>(trial));
-    if (!options.quiet) std::cerr << "shape-estimation: scan " << trial + 1 << " of " << trials << "\n";
+    options.report_status("shape-estimation: scan " + std::to_string(trial + 1) + " of " + std::to_string(trials));
     studies.push_back(run_shape_study(robot, so));
     const ShapeStudy& st = studies.back();
     rms = std::max(rms, st.rms_error);
@@ -226,7 +225,7 @@ ExperimentResult run_stiffness_imaging(const ExperimentOptions& options) {
   if (p.lines > 0) so.lines = p.lines;
   if (p.speed > 0.0) so.speed = p.speed;
   so.seed = options.seed;
-  if (!options.quiet) std::cerr << "stiffness-imaging: five scans at 5, 10, 15, 20, 25 g\n";
+  options.report_status("stiffness-imaging: five scans at 5, 10, 15, 20, 25 g");
   const StiffnessStudy st = run_stiffness_study(robot, so);
   options.report_progress(1, 1);
 
