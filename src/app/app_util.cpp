@@ -31,6 +31,10 @@ void write_text(const std::filesystem::path& p, const std::string& text) {
   if (!f) throw std::runtime_error("cannot write " + p.string());
 }
 
+bool is_angle_coordinate(const std::string& n) {
+  return n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma");
+}
+
 bool check_passes(const std::string& op, double v, double limit) {
   if (!std::isfinite(v)) return false;
   if (op == "<=") return v <= limit;

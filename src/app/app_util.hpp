@@ -15,6 +15,9 @@ std::string timestamp();
 /// Writes text to p; throws std::runtime_error naming p when the file system refuses.
 void write_text(const std::filesystem::path& p, const std::string& text);
 
+/// Whether a configuration coordinate name is an angle (ends in .theta, .delta or .gamma).
+bool is_angle_coordinate(const std::string& name);
+
 /// Whether `value op limit` holds (op: <= >= < > ==); a non-finite value never passes.
 bool check_passes(const std::string& op, double value, double limit);
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "app_util.hpp"
 #include "tendril/math/signal.hpp"
 
 namespace tendril::app::detail {
@@ -19,9 +20,6 @@ std::vector<double> column(const Recorder& rec, int c) {
   return v;
 }
 
-bool is_angle(const std::string& n) {
-  return n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma");
-}
 
 }  // namespace
 
@@ -63,7 +61,7 @@ void add_control_metrics(const Scenario& sc, const model::Robot& robot, const Re
   if (p.tip_wrench.norm() > 0.0 && t0 > 0.0 && t0 < t.back()) {
     for (int i = 0; i < robot.num_psi(); ++i) {
       const std::string& name = robot.psi_names()[static_cast<size_t>(i)];
-      if (!is_angle(name)) continue;
+      if (!detail::is_angle_coordinate(name)) continue;
       const std::vector<double> d = column(rec, cols.psi_des + i), a = column(rec, cols.psi_true + i);
       std::vector<double> e(d.size());
       double pre = 0.0, peak = 0.0;

@@ -46,11 +46,9 @@ int divisor(double base, double rate, const char* field) {
   return static_cast<int>(r);
 }
 
-bool is_angle_name(const std::string& n) {
-  return n.ends_with(".theta") || n.ends_with(".delta") || n.ends_with(".gamma");
-}
 
 using detail::check_passes;
+using detail::is_angle_coordinate;
 using detail::shortest;
 using detail::timestamp;
 using detail::write_text;
@@ -247,7 +245,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
   auto add_vec = [&](const std::string& prefix, const std::vector<std::string>& names, bool psi) {
     int first = -1;
     for (size_t i = 0; i < names.size(); ++i) {
-      const int c = rec_.add_column(prefix + "." + names[i], psi ? (is_angle_name(names[i]) ? "rad" : "m") : "m");
+      const int c = rec_.add_column(prefix + "." + names[i], psi ? (is_angle_coordinate(names[i]) ? "rad" : "m") : "m");
       if (first < 0) first = c;
     }
     return first;
@@ -425,8 +423,11 @@ void Loop::tick(int k) {
   hw_.write(t, dt_);
   sim_.step(dt_);
   hw_.read(t + dt_, dt_);
+  // Ground truth of this step, copied once: every tick with the collision monitor (contact
+  // onsets at the joint rate), else only on record and replay ticks.
+  const bool record_due = (k + 1) % div_record_ == 0, frame_due = (k + 1) % div_replay_ == 0;
+  if (collision_ || record_due || frame_due) sim_.truth(truth_);
   if (collision_) {
-    sim_.truth(truth_);  // ground truth for the metrics (contact onsets at the joint rate)
     collision_->contact_sample(t + dt_, truth_);
     if ((k + 1) % div_tracker_ == 0) collision_->tracker_sample(t + dt_, psi_cmd_, psi_dot_cmd_, hw_);
     if ((k + 1) % div_force_ == 0) collision_->force_sample(t + dt_, psi_cmd_, hw_);
@@ -436,12 +437,12 @@ void Loop::tick(int k) {
       event(e.t, sensing::event_kind_name(e.kind), e.segment);
     }
   }
-  if ((k + 1) % div_record_ == 0) record(t + dt_);
-  if ((k + 1) % div_replay_ == 0) capture_frame(t + dt_);
+  if (record_due) record(t + dt_);
+  if (frame_due) capture_frame(t + dt_);
 }
 
+// record() and capture_frame() read truth_, which the caller has refreshed after the last step.
 void Loop::record(double t) {
-  sim_.truth(truth_);
   if (!truth_.converged) {
     ++plant_failures_;
     event(t, "plant did not converge", -1);
@@ -505,7 +506,6 @@ void Loop::record(double t) {
 
 void Loop::capture_frame(double t) {
   if (frames_ >= static_cast<int>(frame_time_.size())) return;
-  sim_.truth(truth_);
   frame_time_[static_cast<size_t>(frames_)] = t;
   size_t base = static_cast<size_t>(frames_) * static_cast<size_t>(points_per_frame_);
   for (size_t s = 0; s < truth_.centrelines.size() && s < points_per_segment_.size(); ++s) {
@@ -551,7 +551,7 @@ RunResult Loop::finish() const {
   // the motion is not excluded (the whole run counts).
   for (int i = 0; i < n_; ++i) {
     const std::string& name = robot_.psi_names()[static_cast<size_t>(i)];
-    const bool angle = is_angle_name(name);
+    const bool angle = is_angle_coordinate(name);
     double sum = 0.0, mx = 0.0;
     int cnt = 0;
     for (int r = 0; r < rows; ++r) {

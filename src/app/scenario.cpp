@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "app_util.hpp"
 #include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
@@ -392,17 +393,9 @@ Mat3 read_rotation(const Context& c, const Field& f) {
 
 // ---- the robot and its coordinates ----
 
-bool is_angle_coordinate(const std::string& name) {
-  for (const char* suffix : {".theta", ".delta", ".gamma"}) {
-    const size_t n = std::strlen(suffix);
-    if (name.size() >= n && name.compare(name.size() - n, n, suffix) == 0) return true;
-  }
-  return false;
-}
-
 double read_coordinate(const Context& c, const Field& f, const std::string& name,
                        Sign sign = Sign::kAny) {
-  return is_angle_coordinate(name) ? read_angle(c, f, sign) : read_length(c, f, sign);
+  return detail::is_angle_coordinate(name) ? read_angle(c, f, sign) : read_length(c, f, sign);
 }
 
 /// A configuration in Psi order: a list of n values, or a mapping {name: value} (others at home).

@@ -163,6 +163,7 @@ class PlantSimulation final : public Simulation {
       }
     }
     out.X_W_tip = eq.tip;
+    out.contacts.reserve(static_cast<size_t>(sim::kMaxContacts));  // once: no allocation in the tick
     out.contacts.resize(eq.contacts.size());
     for (size_t c = 0; c < eq.contacts.size(); ++c) {
       const sim::ContactResult& r = eq.contacts[c];
