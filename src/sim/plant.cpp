@@ -90,6 +90,7 @@ void Plant::set_obstacle_present(int k, bool present) {
   if (o.present == present) return;
   o.present = present;
   o.retract = 0.0;
+  solver_.invalidate_records();
   approach_rate_[static_cast<size_t>(k)] = 0.0;
   if (!present) return;
   // Start outside the body (its penetration by the current shape plus the contact
@@ -146,7 +147,10 @@ void Plant::step(double dt) {
     }
     for (size_t k = 0; k < options_.obstacles.size(); ++k) {
       Obstacle& o = options_.obstacles[k];
-      if (o.retract > 0.0) o.retract = std::max(0.0, o.retract - approach_rate_[k]);
+      if (o.retract > 0.0) {
+        o.retract = std::max(0.0, o.retract - approach_rate_[k]);
+        solver_.invalidate_records();
+      }
     }
     solve_mechanics();
     const StaticsResult& r = solver_.result();

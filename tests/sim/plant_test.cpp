@@ -167,7 +167,7 @@ TEST(Plant, ObstacleAppearsWithoutPenetrationAndDisappearsReleasingTheBody) {
     const Obstacle& o = plant.obstacles()[0];
     Vec3 n;
     for (size_t j = 0; j < plant.equilibrium().nodes.size(); ++j) {
-      worst = std::max(worst, -(obstacle_gap(o, plant.equilibrium().nodes[j].p, rho, n) + o.retract));
+      worst = std::max(worst, -obstacle_gap(o, plant.equilibrium().nodes[j].p, rho, n));  // includes retract
     }
   }
   EXPECT_LE(worst, 1e-6);

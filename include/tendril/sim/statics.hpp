@@ -192,6 +192,11 @@ class StaticsSolver {
   /// segment's body radius, into `obstacle` taken as present and not retracted.
   double penetration(const Obstacle& obstacle) const;
 
+  /// The obstacles changed in place (an obstacle appeared, disappeared or moved in): the next
+  /// warm solve integrates afresh instead of reusing the last integration, whose contact gaps
+  /// and probe force belong to the old obstacles.
+  void invalidate_records() { records_valid_ = false; }
+
   /// Total (rod + backbones) internal force of every node cross-section, world frame [N], of
   /// the last solution; constant along an unloaded span (a check of the equations).
   void section_forces(std::vector<Vec3>& out) const;
