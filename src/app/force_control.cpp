@@ -198,13 +198,13 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   sim::Plant plant(robot, po, seed);
   home(plant, q0, dt, 1.5);
 
+  if (robot.num_segments() != 1 && o.table) {
+    throw InputError("force trial: one uncertainty table per segment is needed; give none or use a one-segment robot");
+  }
   control::IntrinsicWrenchSensor sensor(robot, o.sensing,
                                         o.table ? std::vector<const statics::UncertaintyTable*>{o.table}
                                                 : std::vector<const statics::UncertaintyTable*>{});
   sensor.set_force_calibration(o.force_calibration);
-  if (robot.num_segments() != 1 && o.table) {
-    throw InputError("force trial: one uncertainty table per segment is needed; give none or use a one-segment robot");
-  }
   const control::ContactDescription contact = control::point_contact(-d);
   const statics::ContactPrior prior = control::contact_prior(contact);
   hc.engage(contact);
@@ -223,6 +223,9 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   VecX tau(robot.num_q()), lambda_none;
   Vec6 w_s = Vec6::Zero(), w_ref = Vec6::Zero();
   const int ft = plant.ft_index();
+  if (o.source == control::WrenchSource::kSensor && ft < 0) {
+    throw InputError("force trial: source sensor: the plant has no tip force sensor");
+  }
   double t = 0.0;
   double peak = 0.0;
   for (int k = 0; k < n; ++k, t = k * dt) {
@@ -243,7 +246,6 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
       if (o.source == control::WrenchSource::kEstimator) {
         w_s = w_est;
       } else {
-        if (ft < 0) throw InputError("force trial: source sensor: the plant has no tip force sensor");
         Vec6 F_W;
         for (int i = 0; i < 6; ++i) F_W[i] = plant.state().value(ft + i);
         Vec6 F0;
