@@ -17,13 +17,12 @@ bool RateLimits::is_valid(std::string* why) const {
   return true;
 }
 
-std::uint32_t integrate_rates(const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& psi_dot,
-                              const MatX& J_joint, double dt, const Eigen::Ref<const VecX>& lo,
-                              const Eigen::Ref<const VecX>& hi, const RateLimits& limits,
-                              VecX& psi_next) {
-  psi_next = psi;
-  if (!psi_dot.allFinite() || !std::isfinite(dt) || !(dt > 0.0)) return kRateRejected;
-  std::uint32_t status = kRateOk;
+namespace {
+
+/// The uniform factor (<= 1) that keeps every rate within its limit: |psi_dot| and |J_joint psi_dot|.
+/// Sets kRateScaled in status when it is below 1.
+double rate_scale(const Eigen::Ref<const VecX>& psi_dot, const MatX& J_joint, const RateLimits& limits,
+                  std::uint32_t& status) {
   double scale = 1.0;
   const double pmax = psi_dot.cwiseAbs().maxCoeff();
   if (pmax > limits.psi_dot_max) scale = std::min(scale, limits.psi_dot_max / pmax);
@@ -32,6 +31,19 @@ std::uint32_t integrate_rates(const Eigen::Ref<const VecX>& psi, const Eigen::Re
     if (qd > limits.q_dot_max) scale = std::min(scale, limits.q_dot_max / qd);
   }
   if (scale < 1.0) status |= kRateScaled;
+  return scale;
+}
+
+}  // namespace
+
+std::uint32_t integrate_rates(const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& psi_dot,
+                              const MatX& J_joint, double dt, const Eigen::Ref<const VecX>& lo,
+                              const Eigen::Ref<const VecX>& hi, const RateLimits& limits,
+                              VecX& psi_next) {
+  psi_next = psi;
+  if (!psi_dot.allFinite() || !std::isfinite(dt) || !(dt > 0.0)) return kRateRejected;
+  std::uint32_t status = kRateOk;
+  const double scale = rate_scale(psi_dot, J_joint, limits, status);
   for (Eigen::Index i = 0; i < psi.size(); ++i) {
     const double x = psi[i] + dt * scale * psi_dot[i];  // III.42
     const double c = std::clamp(x, lo[i], hi[i]);
@@ -48,14 +60,7 @@ std::uint32_t integrate_rates(const Robot& robot, const Eigen::Ref<const VecX>& 
   psi_next = psi;
   if (!psi_dot.allFinite() || !std::isfinite(dt) || !(dt > 0.0)) return kRateRejected;
   std::uint32_t status = kRateOk;
-  double scale = 1.0;
-  const double pmax = psi_dot.cwiseAbs().maxCoeff();
-  if (pmax > limits.psi_dot_max) scale = std::min(scale, limits.psi_dot_max / pmax);
-  for (Eigen::Index r = 0; r < J_joint.rows(); ++r) {
-    const double qd = std::abs(J_joint.row(r).dot(psi_dot));
-    if (qd > limits.q_dot_max) scale = std::min(scale, limits.q_dot_max / qd);
-  }
-  if (scale < 1.0) status |= kRateScaled;
+  const double scale = rate_scale(psi_dot, J_joint, limits, status);
   for (Eigen::Index i = 0; i < psi.size(); ++i) psi_next[i] = psi[i] + dt * scale * psi_dot[i];  // III.42
   for (int s : robot.segment_stages()) {
     const int j = robot.stage(s).psi_offset;
