@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tendril/control/motion.hpp"
@@ -124,8 +125,13 @@ TEST(TeleopLoop, ThroughStraightConfigurationsNoNaNAndNoJointSpeedSpike) {
     EXPECT_LE(r.ori_error, 1.0 * kDeg) << c.to.transpose();
     // A discrete step may exceed the linearised bound by the curvature of q(Psi) only.
     EXPECT_LE(r.max_joint_speed, limits.q_dot_max * 1.01) << c.to.transpose();
-    // delta does not wind up while a segment is held at straight (crossing on successive ticks).
-    EXPECT_LE(r.max_abs_delta, 4.0 * M_PI) << c.to.transpose();
+    // delta does not wind up while a segment is held at straight (crossing on successive ticks):
+    // it never leaves the half-turn or the largest |delta| of the two end configurations.
+    double delta_bound = M_PI;
+    for (int j = 1; j < 6; j += 2) {
+      delta_bound = std::max({delta_bound, std::abs(c.from[j]), std::abs(c.to[j])});
+    }
+    EXPECT_LE(r.max_abs_delta, delta_bound + 1e-9) << c.to.transpose();
   }
 }
 
