@@ -321,22 +321,23 @@ Vec3 sphere_contact_force(const std::vector<Obstacle>& obstacles, const Vec3& p_
     F += f * n;
   };
   for (const Obstacle& o : obstacles) {
-    Vec3 n;
-    const double g = obstacle_gap(o, p_W, radius, n);
-    g_min = std::min(g_min, g);
-    if (!o.present) continue;
-    if (o.kind == ObstacleKind::kDiamondBlock) {
+    if (o.present && o.kind == ObstacleKind::kDiamondBlock) {
       // The sphere presses on the block and on the extrusion each by its own overlap, so the
-      // force stays continuous across the concave seam where the nearest feature flips.
+      // force stays continuous across the concave seam where the nearest feature flips. The
+      // gap is the smaller of the two, as obstacle_gap gives it.
       const Vec3 p_T = o.X_WT.R.transpose() * (p_W - o.X_WT.p);
       Vec3 n_T;
       const double gb = box_distance(o, p_T, n_T) - radius + o.retract;
       add(o, gb, o.X_WT.R * n_T);
       const double gd = diamond_distance(o, p_T, n_T) - radius + o.retract;
       add(o, gd, o.X_WT.R * n_T);
+      g_min = std::min(g_min, std::min(gb, gd));
       continue;
     }
-    add(o, g, n);
+    Vec3 n;
+    const double g = obstacle_gap(o, p_W, radius, n);
+    g_min = std::min(g_min, g);
+    if (o.present) add(o, g, n);
   }
   if (min_gap) *min_gap = g_min;
   return F;

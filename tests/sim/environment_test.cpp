@@ -179,6 +179,23 @@ TEST(SoftEnvironment, ProbeForceIsContinuousAcrossTheConcaveSeamOfTheDiamond) {
   EXPECT_LT(worst, 2.0 * 500.0 * step + 1e-12);
 }
 
+TEST(SoftEnvironment, ProbeGapOverTheDiamondIsTheObstacleGap) {
+  // sphere_contact_force reports the smallest gap as obstacle_gap gives it, on the block, on
+  // the slanted face, at the seam and in free space.
+  std::vector<Obstacle> obs = {diamond_phantom()};
+  const double r = 0.005;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int k = 0; k <= 60; ++k) {
+      const Vec3 p(0.03 - k * 1e-3, 0.002, r + 0.004 - k * 1e-4);
+      double gap = 0.0;
+      sphere_contact_force(obs, p, r, 1e4, &gap);
+      Vec3 n;
+      EXPECT_DOUBLE_EQ(gap, obstacle_gap(obs[0], p, r, n)) << k;
+    }
+    obs[0].retract = 0.001;  // and with the obstacle retracted
+  }
+}
+
 TEST(SoftEnvironment, InvalidDiamondsAreRejectedWithTheirReason) {
   Obstacle o = diamond_phantom();
   std::string why;
