@@ -1429,6 +1429,10 @@ double StaticsSolver::penetration(const Obstacle& obstacle) const {
     const double g = obstacle_gap(o, result_.nodes[j].p, segments_[static_cast<size_t>(seg)].body_radius, nrm);
     if (std::isfinite(g)) depth = std::max(depth, -g);
   }
+  if (options_.probe_radius > 0.0) {  // the probe sphere at the chain tip
+    const double g = obstacle_gap(o, result_.tip.p, options_.probe_radius, nrm);
+    if (std::isfinite(g)) depth = std::max(depth, -g);
+  }
   return depth;
 }
 

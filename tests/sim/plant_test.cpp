@@ -184,5 +184,48 @@ TEST(Plant, ObstacleAppearsWithoutPenetrationAndDisappearsReleasingTheBody) {
   EXPECT_THROW(plant.set_obstacle_present(1, true), InputError);
 }
 
+// A soft block that appears over the probe sphere starts retracted by the probe's penetration
+// too: the probe force then grows over obstacle_approach_time instead of jumping.
+TEST(Plant, ObstacleAppearingOverTheProbeMovesInWithoutAForceJump) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  PlantOptions opt;
+  opt.tracker_on_base = opt.tracker_on_segments = false;
+  opt.statics.probe_radius = 0.005;
+  opt.obstacle_approach_time = 0.05;
+  Vec3 tip_free;
+  {
+    Plant free(robot, opt, 3);
+    free.step(0.01);
+    tip_free = free.equilibrium().tip.p;
+  }
+  Obstacle block;  // soft, top face (normal -x) 1.5 mm inside the probe sphere
+  block.kind = ObstacleKind::kBlock;
+  block.size = Vec3(0.04, 0.03, 0.02);
+  block.stiffness = 300.0;
+  block.X_WT.R = Eigen::AngleAxisd(-0.5 * M_PI, Vec3::UnitY()).toRotationMatrix();
+  block.X_WT.p = Vec3(tip_free.x() + 0.005 - 0.0015, tip_free.y(), tip_free.z());
+  block.present = false;
+  opt.obstacles = {block};
+  Plant plant(robot, opt, 3);
+  plant.step(0.01);
+  ASSERT_EQ(plant.equilibrium().probe_force_W.norm(), 0.0);
+  EXPECT_NEAR(plant.solver().penetration(plant.obstacles()[0]), 0.0015, 1e-6);
+  plant.set_obstacle_present(0, true);
+  EXPECT_GT(plant.obstacles()[0].retract, 0.0015);
+  double largest_step = 0.0;
+  Vec3 F_prev = Vec3::Zero();
+  for (int k = 0; k < 100; ++k) {
+    plant.step(1e-3);
+    ASSERT_TRUE(plant.equilibrium().converged) << "tick " << k;
+    const Vec3 F = plant.equilibrium().probe_force_W;
+    largest_step = std::max(largest_step, (F - F_prev).norm());
+    F_prev = F;
+  }
+  EXPECT_EQ(plant.obstacles()[0].retract, 0.0);
+  EXPECT_GT(F_prev.norm(), 0.05);  // it presses at the end (the robot gives way by part of 1.5 mm)
+  // 50 steps of 1.5 mm / 50 at 300 N/m: at most 9 mN per tick (the robot gives way too).
+  EXPECT_LT(largest_step, 300.0 * 0.0015 / 50.0 * 1.2);
+}
+
 }  // namespace
 }  // namespace tendril::sim

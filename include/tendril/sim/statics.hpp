@@ -189,7 +189,8 @@ class StaticsSolver {
   void residual(const StaticsInput& input, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r);
 
   /// Deepest penetration [m] (>= 0) of the last solution's centreline nodes, each with its
-  /// segment's body radius, into `obstacle` taken as present and not retracted.
+  /// segment's body radius, and of the probe sphere, into `obstacle` taken as present and not
+  /// retracted.
   double penetration(const Obstacle& obstacle) const;
 
   /// The obstacles changed in place (an obstacle appeared, disappeared or moved in): the next
