@@ -15,7 +15,7 @@ tendril_layer(app
     app_util.cpp experiment.cpp
     force_control.cpp experiments/force_regulation.cpp experiments/csc_control.cpp
     experiments/collision_common.cpp experiments/collision_stats.cpp experiments/contact_estimation.cpp
-    palpation.cpp experiments/mapping_common.cpp experiments/mapping.cpp
+    palpation.cpp hybrid_loop.cpp experiments/mapping_common.cpp experiments/mapping.cpp
     ${TENDRIL_REPORT_BUNDLE_CPP}
   DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::sensing tendril::hal tendril::sim
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)

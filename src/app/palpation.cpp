@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "hybrid_common.hpp"
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/model/error.hpp"
 
@@ -29,27 +30,7 @@ Pose probe_offset(const model::Robot& robot) {
   return X;
 }
 
-// Arc-length parametrised polyline.
-struct Polyline {
-  std::vector<Vec3> p;
-  std::vector<double> s;
-  double length() const { return s.empty() ? 0.0 : s.back(); }
-  void build(const std::vector<Vec3>& pts) {
-    p = pts;
-    s.assign(pts.size(), 0.0);
-    for (size_t i = 1; i < pts.size(); ++i) s[i] = s[i - 1] + (pts[i] - pts[i - 1]).norm();
-  }
-  // Point and unit direction at arc length x (clamped).
-  void at(double x, Vec3& point, Vec3& dir) const {
-    x = std::clamp(x, 0.0, length());
-    size_t i = 1;
-    while (i + 1 < p.size() && s[i] < x) ++i;
-    const double seg = s[i] - s[i - 1];
-    const double a = seg > 0.0 ? (x - s[i - 1]) / seg : 0.0;
-    point = p[i - 1] + a * (p[i] - p[i - 1]);
-    dir = seg > 0.0 ? Vec3((p[i] - p[i - 1]) / seg) : Vec3::Zero();
-  }
-};
+using detail::Polyline;
 
 }  // namespace
 
@@ -145,7 +126,7 @@ PalpationScanResult run_palpation_scan(const model::Robot& robot, const Palpatio
   const int record_div = std::max(1, static_cast<int>(std::lround(o.joint_rate / po.tracker.rate)));
   const double dt_force = force_div * dt;
   const Vec3 push = o.push_direction;
-  const control::ContactDescription contact = control::point_contact(-push);
+  const control::ContactDescription contact = detail::pressing_contact("point", push, Vec3::UnitZ());
   statics::ContactPrior prior = control::contact_prior(contact);
   Vec6 w_ref = Vec6::Zero();
   Vec6 w_sensed = Vec6::Zero();
@@ -179,11 +160,9 @@ PalpationScanResult run_palpation_scan(const model::Robot& robot, const Palpatio
         tau = -tau;  // tension-positive load cells -> push-positive actuation forces (statics)
         w_sensed = sensor.update(hc.psi(), hc.state().psi_dot, tau, prior);
       } else {
-        Vec6 w_disk;
-        for (int i = 0; i < 6; ++i) w_disk[i] = plant.state().value(plant.ft_index() + i);
         const Mat3 R_disk = X_tip.R * X_disk_probe.R.transpose();
         const Vec3 p_disk = X_tip.p - R_disk * X_disk_probe.p;
-        w_sensed = control::shift_wrench(w_disk, p_disk, X_tip.p);
+        w_sensed = detail::tip_sensor_wrench(plant, robot.X_WB().R, p_disk, X_tip.p);
       }
       f_sensed = -w_sensed.head<3>().dot(push);
       t_des.setZero();

@@ -20,6 +20,7 @@
 #include "control_metrics.hpp"
 #include "app_util.hpp"
 #include "collision_monitor.hpp"
+#include "hybrid_loop.hpp"
 #include "tendril/app/loop.hpp"
 #include "tendril/app/report.hpp"
 #include "tendril/kinematics/from_pose.hpp"
@@ -160,7 +161,7 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
   if (tr.type == "sinusoid") sinusoid_index_ = robot.psi_index(tr.coordinate);  // throws if unknown
 
   const ControllerSpec& cs = sc.controller;
-  if (cs.compensation) sws_ = std::make_unique<statics::StaticsWorkspace>(robot);
+  if (cs.compensation && cs.type != "hybrid") sws_ = std::make_unique<statics::StaticsWorkspace>(robot);
   if (cs.type == "csc") {
     csc_ = std::make_unique<control::ConfigurationSpaceController>(robot, control::CscOptions{.kp = cs.csc_kp, .kd = cs.csc_kd});
   } else if (cs.type == "teleop") {
@@ -191,8 +192,8 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
     } else if (cs.fixture != "none") {
       throw InputError("controller.fixture.type: '" + cs.fixture + "' is not one of none, resectoscope");
     }
-  } else if (cs.type != "joint") {
-    throw InputError("controller.type: '" + cs.type + "' is not one of joint, csc, teleop");
+  } else if (cs.type != "joint" && cs.type != "hybrid") {
+    throw InputError("controller.type: '" + cs.type + "' is not one of joint, csc, teleop, hybrid");
   }
 
   // Trackers: "tracker.base" and "tracker.<segment>" at each segment's end disk.
@@ -215,6 +216,9 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
     }
   }
 
+  // Columns of the time series.
+  c_t_ = rec_.add_column("t", "s");
+
   // Initial configuration and rest state.
   input_tick(0, 0.0);
   psi_cmd_ = psi_d_;
@@ -224,6 +228,13 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
   if (sws_) {
     epsilon_ = statics::compensation(robot, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
     q_cmd_ += epsilon_;
+  }
+  if (cs.type == "hybrid") {
+    // The hybrid controller adds its own compensation (V.12-V.13) to q(Psi); the intrinsic
+    // source's calibration scan runs here, before the run, on the scenario's plant.
+    hybrid_ = std::make_unique<HybridLoop>(sc, robot, hw_, rec_, dt_ * div_force_);
+    psi_ref_ = psi_d_;
+    q_cmd_ = hybrid_->start(psi_d_);
   }
   sim_.schedule(0.0);
   sim_.initialize(q_cmd_);
@@ -240,8 +251,6 @@ Loop::Loop(const Scenario& sc, const model::Robot& robot, Simulation& sim,
     X_des_ = ws_.tip;
   }
 
-  // Columns of the time series.
-  c_t_ = rec_.add_column("t", "s");
   auto add_vec = [&](const std::string& prefix, const std::vector<std::string>& names, bool psi) {
     int first = -1;
     for (size_t i = 0; i < names.size(); ++i) {
@@ -389,8 +398,18 @@ void Loop::measure_configuration() {
 void Loop::tick(int k) {
   const double t = k * dt_;
   sim_.schedule(t);
+  if (hybrid_) psi_d_ = psi_ref_;
   input_tick(k, t);
-  if (csc_) {
+  if (hybrid_) {
+    // Hybrid motion/force control at the force rate; the joint command is held in between.
+    psi_ref_ = psi_d_;
+    if (k % div_force_ == 0) hybrid_->tick(t, psi_ref_);
+    psi_cmd_ = hybrid_->psi();
+    psi_d_ = psi_cmd_;
+    psi_dot_cmd_.setZero();
+    q_cmd_ = hybrid_->q_des();
+    if (k % div_tracker_ == 0) measure_configuration();
+  } else if (csc_) {
     if (k % div_config_ == 0) {
       measure_configuration();
       psi_cmd_ = csc_->update(psi_d_, psi_dot_d_, psi_meas_, measured_, dt_ * div_config_);
@@ -401,18 +420,20 @@ void Loop::tick(int k) {
     psi_cmd_ = psi_d_;
     if (k % div_tracker_ == 0) measure_configuration();
   }
-  psi_dot_cmd_ = psi_dot_d_;
-  if (collision_) collision_->apply_reaction(psi_cmd_, psi_dot_cmd_);  // stop / hold (Ch. IV)
-  q_cmd_ = kinematics::inverse_position(robot_, ws_, psi_cmd_);
-  if (mapping_) {  // actuator speed of the resolved rates (compensation excluded)
-    if (k > 0) max_joint_speed_ = std::max(max_joint_speed_, (q_cmd_ - q_prev_).cwiseAbs().maxCoeff() / dt_);
-    q_prev_ = q_cmd_;
-  }
-  // Actuation compensation (II.40-II.41) varies slowly with Psi: refreshed at the
-  // configuration-feedback rate and held in between.
-  if (sws_) {
-    if (k % div_config_ == 0) epsilon_ = statics::compensation(robot_, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
-    q_cmd_ += epsilon_;
+  if (!hybrid_) {
+    psi_dot_cmd_ = psi_dot_d_;
+    if (collision_) collision_->apply_reaction(psi_cmd_, psi_dot_cmd_);  // stop / hold (Ch. IV)
+    q_cmd_ = kinematics::inverse_position(robot_, ws_, psi_cmd_);
+    if (mapping_) {  // actuator speed of the resolved rates (compensation excluded)
+      if (k > 0) max_joint_speed_ = std::max(max_joint_speed_, (q_cmd_ - q_prev_).cwiseAbs().maxCoeff() / dt_);
+      q_prev_ = q_cmd_;
+    }
+    // Actuation compensation (II.40-II.41) varies slowly with Psi: refreshed at the
+    // configuration-feedback rate and held in between.
+    if (sws_) {
+      if (k % div_config_ == 0) epsilon_ = statics::compensation(robot_, *sws_, psi_cmd_, Vec6::Zero(), lambda_, {});
+      q_cmd_ += epsilon_;
+    }
   }
   try {
     hw_.set_position_commands(q_cmd_);
@@ -436,6 +457,10 @@ void Loop::tick(int k) {
       const sensing::CollisionEvent& e = ev[collision_events_seen_];
       event(e.t, sensing::event_kind_name(e.kind), e.segment);
     }
+  }
+  if (hybrid_) {
+    for (const HybridLoop::Event& e : hybrid_->events()) event(e.t, e.what, -1);
+    hybrid_->clear_events();
   }
   if (record_due) record(t + dt_);
   if (frame_due) capture_frame(t + dt_);
@@ -502,6 +527,7 @@ void Loop::record(double t) {
   row[c_contact_] = static_cast<double>(truth_.contacts.size());
   row[c_residual_] = truth_.residual;
   if (collision_) collision_->record(row, truth_);
+  if (hybrid_) hybrid_->record(row, truth_);
 }
 
 void Loop::capture_frame(double t) {
@@ -617,6 +643,7 @@ RunResult Loop::finish() const {
     if (q_min < 1e300) M["vf.insertion_min_mm"] = q_min * 1e3;
   }
   if (collision_) collision_->metrics(rec_, M);
+  if (hybrid_) hybrid_->metrics(rec_, M);
   M["plant.max_residual"] = max_residual_;
   M["plant.failures"] = plant_failures_;
   M["runner.command_rejections"] = command_rejections_;
@@ -705,6 +732,11 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
     if (o.type == "sphere") ro.kind = ObstacleKind::kSphere;
     else if (o.type == "cylinder") { ro.kind = ObstacleKind::kCylinder; if (ro.length <= 0) ro.length = 0.1; ro.p -= 0.5 * ro.length * ro.axis; }
     else if (o.type == "plane") ro.kind = ObstacleKind::kPlane;
+    else if (o.type == "block" || o.type == "diamond_block") {
+      // Drawn as the plane of its top face (the page has no box): normal = the frame's z.
+      ro.kind = ObstacleKind::kPlane;
+      ro.axis = (math::rot_z(o.rpy.z()) * math::rot_y(o.rpy.y()) * math::rot_x(o.rpy.x())).col(2);
+    }
     else { ro.kind = ObstacleKind::kTube; ro.thickness = 0.001; if (ro.length <= 0) ro.length = 0.05; }
     data.obstacles.push_back(ro);
   }
@@ -778,6 +810,7 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
     data.plots.push_back(std::move(p));
   }
   if (collision_) collision_->report(rec_, res.metrics, data);
+  if (hybrid_) hybrid_->report(rec_, data);
   data.metrics = res.metrics;
   for (const CheckResult& c : res.checks) data.checks.push_back({c.name, c.ok, c.value, c.limit});
   data.scenario_yaml = sc_.text;

@@ -89,7 +89,22 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
        {"enabled", "bias_position_rms", "bias_angle_rms", "jitter_position_rms", "jitter_angle_rms",
         "latency", "dropout_rate", "five_dof"}},
       {"plant.tip_wrench", {"wrench", "start", "stop"}},
-      {"controller", {"type", "csc", "compensation", "teleop", "fixture", "reaction"}},
+      {"controller", {"type", "csc", "compensation", "teleop", "fixture", "reaction", "hybrid"}},
+      {"controller.hybrid",
+       {"contact", "force", "motion", "gains", "source", "engage", "contact_loss"}},
+      {"controller.hybrid.contact", {"type", "direction", "line"}},
+      {"controller.hybrid.force", {"unit", "setpoints", "settle_window"}},
+      {"controller.hybrid.force.setpoints[]", {"time", "force", "ramp"}},
+      {"controller.hybrid.motion",
+       {"type", "gain", "raster", "speed", "transit_speed", "settle_time"}},
+      {"controller.hybrid.motion.raster", {"center", "along", "across", "length", "width", "lines"}},
+      {"controller.hybrid.gains", {"kp_force", "ki_force", "integral_limit", "feed_forward_time_constant"}},
+      {"controller.hybrid.source", {"type", "table", "force_calibration", "scan"}},
+      {"controller.hybrid.source.scan", {"delta_min", "delta_max", "sweep_time"}},
+      {"controller.hybrid.engage",
+       {"on", "threshold", "approach_speed", "max_approach_time", "disengage_time"}},
+      {"controller.hybrid.contact_loss",
+       {"action", "threshold", "time", "retract_distance", "retract_speed"}},
       {"controller.csc", {"kp", "kd"}},
       {"controller.teleop",
        {"v_max", "v_min", "eps_p", "lambda_p", "omega_max", "omega_min", "eps_o", "lambda_o",
@@ -116,7 +131,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
 /// Keys whose value is a list (schema path of the list itself).
 const std::set<std::string>& schema_lists() {
   static const std::set<std::string> lists = {"environment.obstacles", "master.targets", "checks",
-                                              "metrics"};
+                                              "metrics", "controller.hybrid.force.setpoints"};
   return lists;
 }
 
@@ -682,10 +697,189 @@ void read_plant(const Context& c, const Field& f, PlantSpec& p) {
   }
 }
 
+int read_count(const Context& c, const Field& f, int min, int max) {
+  const double v = read_number(c, f);
+  if (v != std::floor(v) || v < min || v > max) {
+    fail(c, f, "must be a whole number from " + std::to_string(min) + " to " +
+                   std::to_string(max) + " (got " + f.node.Scalar() + ")");
+  }
+  return static_cast<int>(v);
+}
+
+/// A direction (any non-zero length; normalised).
+Vec3 read_direction(const Context& c, const Field& f) {
+  const std::vector<Field> items = read_list(c, f, "a list of 3 numbers [x, y, z]", 3);
+  const Vec3 v(read_number(c, items[0]), read_number(c, items[1]), read_number(c, items[2]));
+  const double n = v.norm();
+  if (!(n > 1e-12)) fail(c, f, "must be a non-zero direction (got [0, 0, 0])");
+  return std::abs(n - 1.0) < 1e-14 ? v : Vec3(v / n);
+}
+
+// controller.hybrid (HybridSpec): forces in the unit of force.unit (N or g).
+void read_hybrid(const Context& c, const Field& f, HybridSpec& h) {
+  constexpr double kGram = 9.80665e-3;  // [N] per gram-force
+  const MapReader m(c, f, allowed_keys("controller.hybrid"));
+  double force_unit = 1.0;
+  auto read_force = [&](const Field& x, Sign sign) { return read_si(c, x, sign) * force_unit; };
+  if (const auto cf = m.optional("contact")) {
+    const MapReader cm(c, *cf, allowed_keys("controller.hybrid.contact"));
+    if (const auto x = cm.optional("type"))
+      h.contact = read_choice(c, *x, "contact type", {"point", "line", "plane"});
+    if (const auto x = cm.optional("direction")) h.direction = read_direction(c, *x);
+    if (h.contact != "line") cm.forbid("line", "applies to a line contact only");
+    if (const auto x = cm.optional("line")) {
+      const Vec3 l = read_direction(c, *x);
+      const Vec3 o = l - l.dot(h.direction) * h.direction;
+      if (!(o.norm() > 1e-6)) fail(c, *x, "must not be parallel to the pressing direction");
+      h.line = o.normalized();
+    } else if (h.contact == "line") {
+      fail(c, cm.field().line, child_path(cf->path, "line"),
+           "required field is missing (a line contact needs its line direction)");
+    }
+  }
+  if (const auto ff = m.optional("force")) {
+    const MapReader fm(c, *ff, allowed_keys("controller.hybrid.force"));
+    if (const auto x = fm.optional("unit"))
+      force_unit = read_choice(c, *x, "force unit", {"N", "g"}) == "g" ? kGram : 1.0;
+    if (const auto x = fm.optional("settle_window"))
+      h.settle_window = read_si(c, *x, Sign::kPositive);
+    const Field sf = fm.required("setpoints", "a list of {time, force, ramp}");
+    const std::vector<Field> items = read_list(c, sf, "a list of {time, force, ramp} set-points");
+    if (items.empty()) fail(c, sf, "needs at least one set-point");
+    h.force.clear();
+    for (const Field& item : items) {
+      const MapReader pm(c, item, allowed_keys("controller.hybrid.force.setpoints[]"));
+      ForceSetpoint p;
+      const Field tf = pm.required("time");
+      p.time = read_si(c, tf, Sign::kNonNegative);
+      p.force = read_force(pm.required("force"), Sign::kNonNegative);
+      if (const auto x = pm.optional("ramp")) p.ramp = read_si(c, *x, Sign::kNonNegative);
+      if (!h.force.empty()) {
+        const ForceSetpoint& q = h.force.back();
+        if (!(p.time > q.time)) {
+          fail(c, tf, "must be after the previous set-point's time (got " + fmt(p.time) +
+                          " s after " + fmt(q.time) + " s)");
+        }
+        if (!(p.time >= q.time + q.ramp)) {
+          fail(c, tf, "starts before the previous set-point's ramp ends (" + fmt(q.time) +
+                          " s + " + fmt(q.ramp) + " s)");
+        }
+      }
+      h.force.push_back(p);
+    }
+  } else {
+    fail(c, m.field().line, child_path(f.path, "force"),
+         "required field is missing (the force set-point profile)");
+  }
+  if (const auto mf = m.optional("motion")) {
+    const MapReader mm(c, *mf, allowed_keys("controller.hybrid.motion"));
+    if (const auto x = mm.optional("type"))
+      h.motion = read_choice(c, *x, "motion type", {"hold", "trajectory", "raster"});
+    if (const auto x = mm.optional("gain")) h.motion_gain = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = mm.optional("speed")) h.speed = read_length(c, *x, Sign::kPositive);
+    if (const auto x = mm.optional("transit_speed"))
+      h.transit_speed = read_length(c, *x, Sign::kPositive);
+    if (const auto x = mm.optional("settle_time")) h.settle_time = read_si(c, *x, Sign::kNonNegative);
+    if (h.motion != "raster") {
+      const std::string why = "applies to motion type raster only";
+      for (const char* key : {"raster", "speed", "transit_speed", "settle_time"}) mm.forbid(key, why);
+    } else {
+      const Field rf = mm.required("raster", "{center, along, across, length, width, lines}");
+      const MapReader rm(c, rf, allowed_keys("controller.hybrid.motion.raster"));
+      h.raster_center = read_position(c, rm.required("center"));
+      if (const auto x = rm.optional("along")) h.raster_along = read_direction(c, *x);
+      if (const auto x = rm.optional("across")) {
+        h.raster_across = read_direction(c, *x);
+        if (!((h.raster_across - h.raster_across.dot(h.raster_along) * h.raster_along).norm() > 1e-6))
+          fail(c, *x, "must not be parallel to along");
+      }
+      h.raster_length = read_length(c, rm.required("length"), Sign::kPositive);
+      if (const auto x = rm.optional("width")) h.raster_width = read_length(c, *x, Sign::kNonNegative);
+      if (const auto x = rm.optional("lines")) h.raster_lines = read_count(c, *x, 1, 1000);
+    }
+  }
+  if (const auto gf = m.optional("gains")) {
+    const MapReader gm(c, *gf, allowed_keys("controller.hybrid.gains"));
+    if (const auto x = gm.optional("kp_force")) h.kp_force = read_si(c, *x, Sign::kPositive);
+    if (const auto x = gm.optional("ki_force")) h.ki_force = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = gm.optional("integral_limit"))
+      h.integral_limit = read_si(c, *x, Sign::kPositive);
+    if (const auto x = gm.optional("feed_forward_time_constant"))
+      h.feed_forward_time_constant = read_si(c, *x, Sign::kNonNegative);
+  }
+  if (const auto sf = m.optional("source")) {
+    const MapReader sm(c, *sf, allowed_keys("controller.hybrid.source"));
+    if (const auto x = sm.optional("type"))
+      h.source = read_choice(c, *x, "force source", {"intrinsic", "tip_sensor"});
+    if (h.source != "intrinsic") {
+      const std::string why = "applies to the intrinsic force source only";
+      for (const char* key : {"table", "force_calibration", "scan"}) sm.forbid(key, why);
+    }
+    if (const auto x = sm.optional("table")) h.table = read_choice(c, *x, "table", {"scan", "none"});
+    if (const auto x = sm.optional("force_calibration")) h.force_calibration = read_bool(c, *x);
+    if (const auto x = sm.optional("scan")) {
+      if (h.table != "scan") fail(c, *x, "applies to table: scan only");
+      const MapReader cm(c, *x, allowed_keys("controller.hybrid.source.scan"));
+      if (const auto y = cm.optional("delta_min")) h.scan_delta_min = read_angle(c, *y);
+      if (const auto y = cm.optional("delta_max")) h.scan_delta_max = read_angle(c, *y);
+      if (const auto y = cm.optional("sweep_time")) h.scan_sweep_time = read_si(c, *y, Sign::kPositive);
+      if (!(h.scan_delta_min < h.scan_delta_max)) {
+        fail(c, *x, "delta_min must be below delta_max (got " + fmt(h.scan_delta_min) + " rad, " +
+                        fmt(h.scan_delta_max) + " rad)");
+      }
+    }
+  }
+  if (const auto ef = m.optional("engage")) {
+    const MapReader em(c, *ef, allowed_keys("controller.hybrid.engage"));
+    if (const auto x = em.optional("on")) h.engage = read_choice(c, *x, "engage mode", {"contact", "start"});
+    if (h.engage != "contact") {
+      const std::string why = "applies to engage on: contact only";
+      for (const char* key : {"threshold", "approach_speed", "max_approach_time"}) em.forbid(key, why);
+    }
+    if (const auto x = em.optional("threshold")) h.engage_threshold = read_force(*x, Sign::kPositive);
+    if (const auto x = em.optional("approach_speed"))
+      h.approach_speed = read_length(c, *x, Sign::kPositive);
+    if (const auto x = em.optional("max_approach_time"))
+      h.max_approach_time = read_si(c, *x, Sign::kPositive);
+    if (const auto x = em.optional("disengage_time"))
+      h.disengage_time = read_si(c, *x, Sign::kPositive);
+  }
+  if (const auto lf = m.optional("contact_loss")) {
+    const MapReader lm(c, *lf, allowed_keys("controller.hybrid.contact_loss"));
+    if (const auto x = lm.optional("action"))
+      h.on_contact_loss = read_choice(c, *x, "contact-loss action", {"hold", "retract"});
+    if (const auto x = lm.optional("threshold")) h.loss_threshold = read_force(*x, Sign::kNonNegative);
+    if (const auto x = lm.optional("time")) h.loss_time = read_si(c, *x, Sign::kPositive);
+    if (const auto x = lm.optional("retract_distance"))
+      h.retract_distance = read_length(c, *x, Sign::kNonNegative);
+    if (const auto x = lm.optional("retract_speed"))
+      h.retract_speed = read_length(c, *x, Sign::kPositive);
+  }
+  if (h.engage == "contact" && !(h.loss_threshold < h.engage_threshold)) {
+    // Where to point: the loss threshold if it was given, else the engage threshold.
+    std::optional<Field> at;
+    if (const auto lf = m.optional("contact_loss")) at = MapReader(c, *lf, allowed_keys("controller.hybrid.contact_loss")).optional("threshold");
+    if (!at) {
+      if (const auto ef = m.optional("engage")) at = MapReader(c, *ef, allowed_keys("controller.hybrid.engage")).optional("threshold");
+    }
+    const std::string rule = "contact_loss.threshold (" + fmt(h.loss_threshold) +
+                             " N) must be below engage.threshold (" + fmt(h.engage_threshold) + " N)";
+    if (at) fail(c, *at, rule);
+    fail(c, f, rule);
+  }
+}
+
 void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
   const MapReader m(c, f, allowed_keys("controller"));
   if (const auto x = m.optional("type"))
-    k.type = read_choice(c, *x, "controller type", {"joint", "csc", "teleop"});
+    k.type = read_choice(c, *x, "controller type", {"joint", "csc", "teleop", "hybrid"});
+  if (const auto x = m.optional("hybrid")) {
+    read_hybrid(c, *x, k.hybrid);
+  } else if (k.type == "hybrid") {
+    fail(c, f.line, child_path(f.path, "hybrid"),
+         "required field is missing (type hybrid needs its contact, force set-points, motion and "
+         "force source)");
+  }
   if (const auto s = m.optional("csc")) {
     const MapReader sm(c, *s, allowed_keys("controller.csc"));
     if (const auto x = sm.optional("kp")) k.csc_kp = read_si(c, *x, Sign::kNonNegative);
@@ -729,14 +923,6 @@ void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
   }
 }
 
-int read_count(const Context& c, const Field& f, int min, int max) {
-  const double v = read_number(c, f);
-  if (v != std::floor(v) || v < min || v > max) {
-    fail(c, f, "must be a whole number from " + std::to_string(min) + " to " +
-                   std::to_string(max) + " (got " + f.node.Scalar() + ")");
-  }
-  return static_cast<int>(v);
-}
 
 void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSpec& k,
                   bool reaction_given) {
@@ -1236,6 +1422,15 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
     const bool reaction_given = ctrl_node.IsMap() && ctrl_node["reaction"].IsDefined();
     read_sensing(c, *x, s.sensing, s.controller, reaction_given);
   }
+  if (s.controller.type == "hybrid") {
+    const auto x = top.optional("controller");
+    if (!(s.plant.probe_radius > 0.0)) {
+      fail(c, *x, "type hybrid needs plant.probe_radius > 0 (the probe sphere that presses the surface)");
+    }
+    if (s.controller.hybrid.source == "tip_sensor" && !s.plant.tip_force_sensor) {
+      fail(c, *x, "hybrid.source.type tip_sensor needs plant.tip_force_sensor: true");
+    }
+  }
   if (s.controller.type == "teleop" && s.master.type == "none") {
     const auto x = top.optional("controller");
     fail(c, *x, "type teleop needs a master (master.type csv or targets)");
@@ -1436,6 +1631,88 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "kd", k.fixture_kd);
   e << YAML::EndMap;
   kv(e, "reaction", k.reaction);
+  if (k.type == "hybrid") {
+    const HybridSpec& h = k.hybrid;
+    e << YAML::Key << "hybrid" << YAML::Value << YAML::BeginMap;
+    e << YAML::Key << "contact" << YAML::Value << YAML::BeginMap;
+    kv(e, "type", h.contact);
+    e << YAML::Key << "direction" << YAML::Value;
+    emit_vec3(e, h.direction);
+    if (h.contact == "line") {
+      e << YAML::Key << "line" << YAML::Value;
+      emit_vec3(e, h.line);
+    }
+    e << YAML::EndMap;
+    e << YAML::Key << "force" << YAML::Value << YAML::BeginMap;
+    kv(e, "unit", "N");
+    kn(e, "settle_window", h.settle_window);
+    e << YAML::Key << "setpoints" << YAML::Value << YAML::BeginSeq;
+    for (const ForceSetpoint& p : h.force) {
+      e << YAML::Flow << YAML::BeginMap;
+      kn(e, "time", p.time);
+      kn(e, "force", p.force);
+      kn(e, "ramp", p.ramp);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndSeq << YAML::EndMap;
+    e << YAML::Key << "motion" << YAML::Value << YAML::BeginMap;
+    kv(e, "type", h.motion);
+    kn(e, "gain", h.motion_gain);
+    if (h.motion == "raster") {
+      kn(e, "speed", h.speed);
+      kn(e, "transit_speed", h.transit_speed);
+      kn(e, "settle_time", h.settle_time);
+      e << YAML::Key << "raster" << YAML::Value << YAML::BeginMap;
+      e << YAML::Key << "center" << YAML::Value;
+      emit_vec3(e, h.raster_center);
+      e << YAML::Key << "along" << YAML::Value;
+      emit_vec3(e, h.raster_along);
+      e << YAML::Key << "across" << YAML::Value;
+      emit_vec3(e, h.raster_across);
+      kn(e, "length", h.raster_length);
+      kn(e, "width", h.raster_width);
+      kn(e, "lines", h.raster_lines);
+      e << YAML::EndMap;
+    }
+    e << YAML::EndMap;
+    e << YAML::Key << "gains" << YAML::Value << YAML::BeginMap;
+    kn(e, "kp_force", h.kp_force);
+    kn(e, "ki_force", h.ki_force);
+    kn(e, "integral_limit", h.integral_limit);
+    kn(e, "feed_forward_time_constant", h.feed_forward_time_constant);
+    e << YAML::EndMap;
+    e << YAML::Key << "source" << YAML::Value << YAML::BeginMap;
+    kv(e, "type", h.source);
+    if (h.source == "intrinsic") {
+      kv(e, "table", h.table);
+      kv(e, "force_calibration", h.force_calibration);
+      if (h.table == "scan") {
+        e << YAML::Key << "scan" << YAML::Value << YAML::BeginMap;
+        kn(e, "delta_min", h.scan_delta_min);
+        kn(e, "delta_max", h.scan_delta_max);
+        kn(e, "sweep_time", h.scan_sweep_time);
+        e << YAML::EndMap;
+      }
+    }
+    e << YAML::EndMap;
+    e << YAML::Key << "engage" << YAML::Value << YAML::BeginMap;
+    kv(e, "on", h.engage);
+    if (h.engage == "contact") {
+      kn(e, "threshold", h.engage_threshold);
+      kn(e, "approach_speed", h.approach_speed);
+      kn(e, "max_approach_time", h.max_approach_time);
+    }
+    kn(e, "disengage_time", h.disengage_time);
+    e << YAML::EndMap;
+    e << YAML::Key << "contact_loss" << YAML::Value << YAML::BeginMap;
+    kv(e, "action", h.on_contact_loss);
+    kn(e, "threshold", h.loss_threshold);
+    kn(e, "time", h.loss_time);
+    kn(e, "retract_distance", h.retract_distance);
+    kn(e, "retract_speed", h.retract_speed);
+    e << YAML::EndMap;
+    e << YAML::EndMap;
+  }
   e << YAML::EndMap;
 
   const CollisionSpec& cs = s.sensing.collision;

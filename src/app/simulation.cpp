@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "simulation_options.hpp"
 #include "tendril/app/runner.hpp"
 #include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
@@ -25,6 +26,8 @@ sim::ObstacleKind obstacle_kind(const std::string& type) {
   if (type == "diamond_block") return sim::ObstacleKind::kDiamondBlock;
   throw InputError("environment.obstacles: unknown type '" + type + "'");
 }
+
+}  // namespace
 
 // The robot the plant simulates: the scenario may change its lines (friction, backlash); the
 // controllers keep the nominal description.
@@ -99,6 +102,8 @@ sim::PlantOptions plant_options(const Scenario& sc) {
   }
   return o;
 }
+
+namespace {
 
 class PlantSimulation final : public Simulation {
  public:
@@ -176,6 +181,8 @@ class PlantSimulation final : public Simulation {
     out.line_force_robot = eq.backbone_tension;
     out.converged = eq.converged;
     out.residual = eq.residual;
+    out.probe_force_W = eq.probe_force_W;
+    out.probe_gap = eq.probe_gap;
   }
 
  private:

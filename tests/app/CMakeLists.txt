@@ -47,3 +47,8 @@ tendril_test(app_collision_scenarios_test SOURCES collision_scenarios_test.cpp D
 
 # Ch. V force regulation on the plant: calibration scan, force steps, estimator calibration.
 tendril_test(app_force_control_test SOURCES force_control_test.cpp DEPS tendril::app tendril::model LABEL scenario)
+
+# Hybrid motion/force control in the runner (controller.type hybrid, issue 8): schema, tick.
+tendril_test(app_hybrid_runner_test SOURCES hybrid_runner_test.cpp DEPS tendril::app tendril::model)
+# ... and on the plant: the force-step and palpation-scan scenarios and their figures.
+tendril_test(app_hybrid_scenarios_test SOURCES hybrid_scenarios_test.cpp DEPS tendril::app LABEL scenario)

@@ -264,7 +264,7 @@ TEST(Overrides, PathOutsideTheSchemaIsAnErrorNamingIt) {
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"controller.gain=3"}); }),
             "builtin:default: --set controller.gain=3: controller.gain: not a field of the "
             "scenario (allowed here: "
-            "compensation, csc, fixture, reaction, teleop, type)");
+            "compensation, csc, fixture, hybrid, reaction, teleop, type)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"durations=3"}); }),
             "builtin:default: --set durations=3: durations: not a field of the scenario (allowed "
             "here: angles, "
@@ -455,6 +455,55 @@ void expect_same(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(c.fixture_kd, d.fixture_kd);
   EXPECT_EQ(c.q_dot_max, d.q_dot_max);
   EXPECT_EQ(c.reaction, d.reaction);
+  if (c.type == "hybrid") {
+    const HybridSpec& h = c.hybrid;
+    const HybridSpec& k = d.hybrid;
+    EXPECT_EQ(h.contact, k.contact);
+    EXPECT_EQ(h.direction, k.direction);
+    if (h.contact == "line") {
+      EXPECT_EQ(h.line, k.line);
+    }
+    ASSERT_EQ(h.force.size(), k.force.size());
+    for (size_t i = 0; i < h.force.size(); ++i) {
+      EXPECT_EQ(h.force[i].time, k.force[i].time);
+      EXPECT_EQ(h.force[i].force, k.force[i].force);
+      EXPECT_EQ(h.force[i].ramp, k.force[i].ramp);
+    }
+    EXPECT_EQ(h.settle_window, k.settle_window);
+    EXPECT_EQ(h.motion, k.motion);
+    EXPECT_EQ(h.motion_gain, k.motion_gain);
+    if (h.motion == "raster") {
+      EXPECT_EQ(h.raster_center, k.raster_center);
+      EXPECT_EQ(h.raster_along, k.raster_along);
+      EXPECT_EQ(h.raster_across, k.raster_across);
+      EXPECT_EQ(h.raster_length, k.raster_length);
+      EXPECT_EQ(h.raster_width, k.raster_width);
+      EXPECT_EQ(h.raster_lines, k.raster_lines);
+      EXPECT_EQ(h.speed, k.speed);
+      EXPECT_EQ(h.transit_speed, k.transit_speed);
+      EXPECT_EQ(h.settle_time, k.settle_time);
+    }
+    EXPECT_EQ(h.kp_force, k.kp_force);
+    EXPECT_EQ(h.ki_force, k.ki_force);
+    EXPECT_EQ(h.integral_limit, k.integral_limit);
+    EXPECT_EQ(h.feed_forward_time_constant, k.feed_forward_time_constant);
+    EXPECT_EQ(h.source, k.source);
+    EXPECT_EQ(h.table, k.table);
+    EXPECT_EQ(h.force_calibration, k.force_calibration);
+    EXPECT_EQ(h.scan_delta_min, k.scan_delta_min);
+    EXPECT_EQ(h.scan_delta_max, k.scan_delta_max);
+    EXPECT_EQ(h.scan_sweep_time, k.scan_sweep_time);
+    EXPECT_EQ(h.engage, k.engage);
+    EXPECT_EQ(h.engage_threshold, k.engage_threshold);
+    EXPECT_EQ(h.approach_speed, k.approach_speed);
+    EXPECT_EQ(h.max_approach_time, k.max_approach_time);
+    EXPECT_EQ(h.disengage_time, k.disengage_time);
+    EXPECT_EQ(h.on_contact_loss, k.on_contact_loss);
+    EXPECT_EQ(h.loss_threshold, k.loss_threshold);
+    EXPECT_EQ(h.loss_time, k.loss_time);
+    EXPECT_EQ(h.retract_distance, k.retract_distance);
+    EXPECT_EQ(h.retract_speed, k.retract_speed);
+  }
   const TrajectorySpec& t = a.trajectory;
   const TrajectorySpec& u = b.trajectory;
   EXPECT_EQ(t.type, u.type);
@@ -683,7 +732,43 @@ const std::map<std::string, std::string>& bad_cases() {
        "seg1.theta, seg2.delta, seg2.theta, seg3.delta, seg3.theta)"},
       {"unknown_controller.yaml",
        "unknown_controller.yaml:3: controller.type: unknown controller type 'pid' (allowed: joint, "
-       "csc, teleop)"},
+       "csc, teleop, hybrid)"},
+      {"hybrid_unknown_key.yaml",
+       "hybrid_unknown_key.yaml:9: controller.hybrid.gains.kd_force: unknown key (allowed here: "
+       "feed_forward_time_constant, integral_limit, ki_force, kp_force)"},
+      {"hybrid_missing_force.yaml",
+       "hybrid_missing_force.yaml:6: controller.hybrid.force: required field is missing (the force "
+       "set-point profile)"},
+      {"hybrid_setpoints_out_of_order.yaml",
+       "hybrid_setpoints_out_of_order.yaml:12: controller.hybrid.force.setpoints[1].time: must be "
+       "after the previous set-point's time (got 1 s after 2 s)"},
+      {"hybrid_ramp_overlap.yaml",
+       "hybrid_ramp_overlap.yaml:12: controller.hybrid.force.setpoints[1].time: starts before the "
+       "previous set-point's ramp ends (0 s + 1.5 s)"},
+      {"hybrid_line_without_line.yaml",
+       "hybrid_line_without_line.yaml:8: controller.hybrid.contact.line: required field is missing "
+       "(a line contact needs its line direction)"},
+      {"hybrid_zero_direction.yaml",
+       "hybrid_zero_direction.yaml:8: controller.hybrid.contact.direction: must be a non-zero "
+       "direction (got [0, 0, 0])"},
+      {"hybrid_tip_sensor_missing.yaml",
+       "hybrid_tip_sensor_missing.yaml:6: controller: hybrid.source.type tip_sensor needs "
+       "plant.tip_force_sensor: true"},
+      {"hybrid_without_probe.yaml",
+       "hybrid_without_probe.yaml:3: controller: type hybrid needs plant.probe_radius > 0 (the probe "
+       "sphere that presses the surface)"},
+      {"hybrid_raster_keys_for_hold.yaml",
+       "hybrid_raster_keys_for_hold.yaml:10: controller.hybrid.motion.speed: applies to motion type "
+       "raster only"},
+      {"hybrid_table_for_tip_sensor.yaml",
+       "hybrid_table_for_tip_sensor.yaml:11: controller.hybrid.source.table: applies to the "
+       "intrinsic force source only"},
+      {"hybrid_loss_above_engage.yaml",
+       "hybrid_loss_above_engage.yaml:11: controller.hybrid.contact_loss.threshold: "
+       "contact_loss.threshold (0.02942 N) must be below engage.threshold (0.0196133 N)"},
+      {"hybrid_missing_section.yaml",
+       "hybrid_missing_section.yaml:4: controller.hybrid: required field is missing (type hybrid "
+       "needs its contact, force set-points, motion and force source)"},
       {"unknown_trajectory.yaml",
        "unknown_trajectory.yaml:3: trajectory.type: unknown trajectory type 'spline' (allowed: "
        "hold, quintic, "

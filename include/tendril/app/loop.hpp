@@ -61,6 +61,7 @@ class Recorder {
 };
 
 class CollisionMonitor;  // online collision detection (sensing.collision), src/app
+class HybridLoop;        // hybrid motion/force control (controller.type hybrid), src/app
 
 /// One run in progress: set up from a scenario, advanced by tick(), finished by finish().
 class Loop {
@@ -82,6 +83,8 @@ class Loop {
   const Recorder& recorder() const { return rec_; }
   /// The online collision detector, or nullptr when the scenario does not enable it.
   const CollisionMonitor* collision() const { return collision_.get(); }
+  /// The hybrid motion/force controller, or nullptr when the scenario's controller is not hybrid.
+  const HybridLoop* hybrid() const { return hybrid_.get(); }
   /// Report of the run (replay frames, plots, metrics); see report.hpp.
   void fill_report(ReportData& data, const RunResult& result) const;
 
@@ -160,6 +163,8 @@ class Loop {
   VecX psi_dot_cmd_;
   size_t collision_events_seen_ = 0;
   int div_force_ = 5;
+  std::unique_ptr<HybridLoop> hybrid_;
+  VecX psi_ref_;  ///< hybrid: the trajectory's configuration (psi_d_ records the command)
   int command_rejections_ = 0, plant_failures_ = 0;
   double max_residual_ = 0.0;
 };

@@ -40,6 +40,8 @@ struct PlantTruth {
   VecX line_force_robot;   ///< robot-side backbone forces [N] (m)
   bool converged = true;
   double residual = 0.0;
+  Vec3 probe_force_W = Vec3::Zero();  ///< force of the obstacles on the probe sphere [N]
+  double probe_gap = 0.0;             ///< smallest signed gap of the probe sphere [m] (inf: none)
 };
 
 /// A simulated robot as the runner sees it: the hal interface plus ground truth.

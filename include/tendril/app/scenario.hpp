@@ -129,8 +129,66 @@ struct MasterSpec {
   bool fixed_orientation = false;
 };
 
+/// One breakpoint of a force set-point profile: from `time` the reference moves to `force`,
+/// linearly over `ramp` seconds (0: a step). Before the first breakpoint the reference is 0.
+struct ForceSetpoint {
+  double time = 0.0;   ///< [s]
+  double force = 0.0;  ///< pressing force [N] (files may give grams: force.unit g)
+  double ramp = 0.0;   ///< [s]
+};
+
+/// Hybrid motion/force control (Ch. V, Fig. V.2) in the runner: `controller.type: hybrid` and
+/// the `controller.hybrid` section (docs/scenarios.md, docs/hybrid.md). Vectors in the robot
+/// base frame {0}; forces are the pressing force along `direction` (positive into the surface).
+struct HybridSpec {
+  // Contact (V.1-V.4): the force-controlled directions.
+  std::string contact = "point";  ///< point | line | plane
+  Vec3 direction = Vec3::UnitX();  ///< unit pressing direction (the contact normal is -direction)
+  Vec3 line = Vec3::UnitZ();       ///< line contact: the line direction (orthogonal to direction)
+  std::vector<ForceSetpoint> force;  ///< set-point profile (sorted by time)
+  double settle_window = 1.0;      ///< [s] at the end of each step for its steady state
+  // Motion along the free directions.
+  std::string motion = "hold";     ///< hold | trajectory | raster
+  double motion_gain = 2.0;        ///< [1/s] on the tip position error (III.18 form)
+  /// raster (as app/palpation): a boustrophedon over the rectangle through raster_center
+  /// spanned by raster_along (lines) and raster_across (steps between lines).
+  Vec3 raster_center = Vec3::Zero();
+  Vec3 raster_along = Vec3::UnitZ();
+  Vec3 raster_across = Vec3::UnitY();
+  double raster_length = 0.01;     ///< [m] along
+  double raster_width = 0.0;       ///< [m] across
+  int raster_lines = 1;
+  double speed = 0.004;            ///< [m/s] along the raster
+  double transit_speed = 0.006;    ///< [m/s] from the touch point to the raster start
+  double settle_time = 1.0;        ///< [s] engaged before the raster starts
+  // Gains (V.7) and the feed-forward lag (V.11).
+  double kp_force = 6.0;           ///< K_f,p [1/s]
+  double ki_force = 0.0;           ///< K_f,i [1/s^2]
+  double integral_limit = 0.05;    ///< [N s]
+  double feed_forward_time_constant = 0.05;  ///< [s]
+  // Force source.
+  std::string source = "intrinsic";  ///< intrinsic | tip_sensor
+  std::string table = "scan";        ///< intrinsic: V.14 tables from a calibration scan | none
+  bool force_calibration = false;    ///< intrinsic: calibrate the estimator against the tip sensor
+  double scan_delta_min = -0.2617993877991494;  ///< [rad] calibration scan band (-15 deg)
+  double scan_delta_max = 0.2617993877991494;   ///< [rad] (15 deg)
+  double scan_sweep_time = 4.0;                 ///< [s] per sweep
+  // Engage / disengage.
+  std::string engage = "contact";  ///< contact (the sensed force crosses engage_threshold) | start
+  double engage_threshold = 0.0196133;  ///< [N] (2 g)
+  double approach_speed = 0.003;   ///< [m/s] along direction before contact
+  double max_approach_time = 10.0; ///< [s] without contact: the approach stops (event)
+  double disengage_time = 1e300;   ///< [s] back to full motion control
+  // Contact loss while engaged: the sensed force stays below loss_threshold for loss_time.
+  std::string on_contact_loss = "hold";  ///< hold (pause the motion) | retract (disengage, back off)
+  double loss_threshold = 0.0049033;     ///< [N] (0.5 g)
+  double loss_time = 0.1;                ///< [s]
+  double retract_distance = 0.005;       ///< [m] after disengaging or retracting
+  double retract_speed = 0.003;          ///< [m/s]
+};
+
 struct ControllerSpec {
-  std::string type = "joint";     ///< joint | csc | teleop
+  std::string type = "joint";     ///< joint | csc | teleop | hybrid
   double csc_kp = 4.0;            ///< [1/s]
   double csc_kd = 0.0;
   bool compensation = true;       ///< model-based actuation compensation (statics)
@@ -145,6 +203,7 @@ struct ControllerSpec {
   double q_dot_max = 0.01;        ///< [m/s]
   /// collision reaction (when the sensing layer is present): none | stop_segments | hold
   std::string reaction = "none";
+  HybridSpec hybrid;              ///< type hybrid
 };
 
 /// Online collision detection (Ch. IV, sensing layer) in the runner: the detectors, their
