@@ -43,4 +43,30 @@ void app_runner_tick_overhead_collision(benchmark::State& state) { runner_tick_o
 BENCHMARK(app_runner_tick_overhead)->Name("app.runner.tick_overhead");
 BENCHMARK(app_runner_tick_overhead_collision)->Name("app.runner.tick_overhead_collision");
 
+// The force-step scenario's loop (probe1seg, controller.type hybrid) engaged from the start with
+// the intrinsic estimator (no table: the table look-up is a bilinear interpolation): one 1 kHz
+// tick, the hybrid update (estimate, both branches, merge, resolved rates, compensation) on
+// one tick in five (force rate 200 Hz), recording and replay capture; plant excluded.
+void app_runner_tick_overhead_hybrid(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  app::Scenario sc = app::resolve_scenario(
+      "force-step", {"controller.hybrid.source.type=intrinsic", "controller.hybrid.source.table=none",
+                     "controller.hybrid.engage.on=start", "controller.hybrid.engage.threshold=",
+                     "controller.hybrid.engage.approach_speed=", "controller.hybrid.engage.max_approach_time=",
+                     "plant.tip_force_sensor=false", "duration=10"});
+  test::NullSimulation sim(robot);
+  app::Loop loop(sc, robot, sim);
+  int k = 0;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    loop.tick(k);
+    if (++k == loop.num_ticks()) {
+      k = 0;
+      loop.rewind();
+    }
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+}
+BENCHMARK(app_runner_tick_overhead_hybrid)->Name("app.runner.tick_overhead_hybrid");
+
 }  // namespace
