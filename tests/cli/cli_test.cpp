@@ -392,6 +392,30 @@ TEST(CliRun, ShortRunWritesTheRunFolderAndSummary) {
   }
 }
 
+// Hybrid motion/force control from a scenario file (controller.type hybrid): the force signals
+// in the time series, the force metrics and checks in summary.json, --strict passes.
+TEST(CliRun, HybridForceStepWritesTheForceSignalsAndMetrics) {
+  const std::string dir = "/tmp/tendril_cli_test_hybrid";
+  std::system(("rm -rf " + dir).c_str());
+  const Result r = run_tendril({"run", "force-step", "--out", dir, "--quiet", "--strict", "--no-report"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json summary = Json::parse(read_file(dir + "/summary.json"));
+  EXPECT_EQ(summary["scenario"], "force-step");
+  for (const char* m : {"force.sse_g", "force.rise_time_s", "force.overshoot", "force.contact_lost",
+                        "force.estimate_error_g", "motion.tangent_error_mm.rms"}) {
+    EXPECT_TRUE(summary["metrics"].contains(m)) << m;
+  }
+  const std::string csv = read_file(dir + "/timeseries.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  for (const char* c : {"force.desired", "force.estimated", "force.true", "hybrid.engaged"}) {
+    EXPECT_NE(header.find(c), std::string::npos) << c;
+  }
+  // A hybrid section with a bad value exits 2 naming the field.
+  const Result bad = run_tendril({"run", "force-step", "--set", "controller.hybrid.contact.type=edge", "--quiet"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("controller.hybrid.contact.type"), std::string::npos) << bad.err;
+}
+
 TEST(CliRun, UnknownScenarioExitsTwoNamingIt) {
   const Result r = run_tendril({"run", "no-such-scenario", "--quiet"});
   EXPECT_EQ(r.status, 2);
