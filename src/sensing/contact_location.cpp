@@ -5,10 +5,21 @@
 
 #include "tendril/kinematics/constrained.hpp"
 #include "tendril/kinematics/segment.hpp"
+#include "tendril/math/so3.hpp"
 #include "tendril/model/robot.hpp"
 #include "tendril/sensing/screw.hpp"
 
 namespace tendril::sensing {
+
+const char* contact_frame_name(ContactFrame f) {
+  switch (f) {
+    case ContactFrame::kWorld: return "world";
+    case ContactFrame::kBase: return "base";
+    case ContactFrame::kNormal: return "normal";
+    case ContactFrame::kAuto: return "auto";
+  }
+  return "?";
+}
 
 bool ContactLocationOptions::is_valid(std::string* why) const {
   auto fail = [why](const std::string& m) {
@@ -25,44 +36,180 @@ bool ContactLocationOptions::is_valid(std::string* why) const {
   if (skip_samples < 0) return fail("contact.skip_samples: must be >= 0");
   if (min_samples < 3) return fail("contact.min_samples: must be at least 3");
   if (correlated_samples < 1) return fail("contact.correlated_samples: must be at least 1");
+  if (refine_steps < 0 || refine_steps > 20) return fail("contact.refine_steps: must be in [0, 20]");
+  return true;
+}
+
+BasePoseHistory::BasePoseHistory(const PoseRateOptions& filter) : filter_(filter) {}
+
+void BasePoseHistory::update(const Pose& X_MB, long index) {
+  const PoseRate& r = filter_.update(X_MB, {});
+  if (index < 0) return;
+  Entry& e = ring_[static_cast<size_t>(index % kSmdHistory)];
+  e.index = -1;
+  if (!r.valid) return;
+  const PoseRateState& st = filter_.state();
+  e.R = math::exp_so3(st.s0_phi / static_cast<double>(st.count)) * st.R_ref;
+  e.p = r.p;
+  e.v = r.v;
+  e.w = r.w;
+  e.index = index;
+}
+
+void BasePoseHistory::reset() {
+  filter_.reset();
+  ring_.fill(Entry{});
+}
+
+bool BasePoseHistory::fill(long index, ContactSample& s) const {
+  if (index < 0) return false;
+  const Entry& e = ring_[static_cast<size_t>(index % kSmdHistory)];
+  if (e.index != index) return false;
+  s.R_MB = e.R;
+  s.p_MB = e.p;
+  s.v_MB = e.v;
+  s.w_MB = e.w;
   return true;
 }
 
 namespace {
 
-// The constrained model of one guessed sigma (II.26-II.37) with the contact frame and the
-// fixed part's bend computed once for the whole window.
+// The contact model of one guessed sigma with what does not change over the window computed
+// once: A2 (kBase, II.26-II.37): the contact frame and the fixed part's bend; kWorld: the
+// contact point in M.
 struct GuessedContact {
-  GuessedContact(double L, double sigma, double theta_c, double delta_c)
-      : L_rem(L - sigma), beta_sigma((model::kTheta0 - theta_c) * (sigma / L)), free(sigma <= 0.0) {
-    if (!free) X_BC = kinematics::contact_frame(L, sigma, theta_c, delta_c);
+  GuessedContact(double L, double sigma, const ContactSample& c, ContactFrame frame)
+      : sigma(sigma), L_tot(L), L_rem(L - sigma), beta_sigma((model::kTheta0 - c.theta) * (sigma / L)),
+        free(sigma <= 0.0), world(frame != ContactFrame::kBase) {
+    if (free) return;
+    X_BC = kinematics::contact_frame(L, sigma, c.theta, c.delta);
+    P_M.noalias() = c.R_MB * X_BC.p;
+    P_M += c.p_MB;
+    if (frame != ContactFrame::kNormal) return;
+    // The push direction n: the body point's velocity at contact (measured base twist and the
+    // command; the point at sigma bends by theta_sigma = theta_0 - sigma/L (theta_0 - theta),
+    // II.28, so d theta_sigma / d theta = sigma / L) without its component along the tangent.
+    Pose X_s;
+    Mat62 J_s;
+    kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_sigma, c.delta, X_s, J_s);
+    const Vec3 v_B = J_s.col(0).head<3>() * (c.theta_dot * sigma / L) + J_s.col(1).head<3>() * c.delta_dot;
+    const Vec3 arm = c.R_MB * X_BC.p;
+    const Vec3 V = c.v_MB + c.w_MB.cross(arm) + c.R_MB * v_B;
+    const Vec3 t = c.R_MB * X_BC.R.col(2);
+    const Vec3 V_perp = V - t * t.dot(V);
+    if (V_perp.norm() > 1e-9) {
+      n_M = V_perp.normalized();
+      slides = true;
+    }
   }
-  // ISA point (IV.9) predicted for the commanded motion of sample s.
   Vec3 isa(const ContactSample& s) const {
+    Vec3 p, v, w;
+    twist(s, p, v, w);
+    return screw_axis(p, v, w).r;  // r = 0 when the command is at rest
+  }
+  // End-disk origin p, its velocity v and angular velocity w relative to B, in B.
+  // R_BG: the end disk's orientation too, when set (tests).
+  void twist(const ContactSample& s, Vec3& p, Vec3& v, Vec3& w, Mat3* R_BG = nullptr) const {
     Pose X;
     Mat62 J;
-    Vec3 p, v, w;
     if (free) {
       kinematics::segment_pose_jacobian(L_rem, s.theta, s.delta, X, J);
+      if (R_BG != nullptr) *R_BG = X.R;
       p = X.p;
       v.noalias() = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
       w.noalias() = J.bottomRows<3>() * Vec2(s.theta_dot, s.delta_dot);
-    } else {
+    } else if (!world) {
       // The remainder bends by beta_rem = (theta_0 - theta) - beta_sigma (constrained.hpp).
       const double beta_rem = (model::kTheta0 - s.theta) - beta_sigma;
       kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_rem, s.delta, X, J);
       p.noalias() = X_BC.R * X.p;
       p += X_BC.p;
+      if (R_BG != nullptr) *R_BG = X_BC.R * X.R;
       const Vec3 v_C = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
       const Vec3 w_C = J.bottomRows<3>() * Vec2(s.theta_dot, s.delta_dot);
       v.noalias() = X_BC.R * v_C;
       w.noalias() = X_BC.R * w_C;
+    } else {
+      world_twist(s, p, v, w, R_BG);
     }
-    return screw_axis(p, v, w).r;  // r = 0 when the command is at rest
   }
-  double L_rem, beta_sigma;
-  bool free;
+  // kWorld (contact_location.hpp): the proximal arc through q = R_MB^T (P - p_MB), the
+  // remainder from the bend vectors, the two twists composed.
+  void world_twist(const ContactSample& s, Vec3& p, Vec3& v, Vec3& w, Mat3* R_BG) const {
+    // The contact point in M and its velocity: fixed (kWorld), or (kNormal) carried with the
+    // base as under A2, P_A2 = X_MB p_arc, except along the push direction n.
+    Vec3 P = P_M, P_dot = Vec3::Zero();
+    if (slides) {
+      // The free model's body point at sigma with the measured base: it bends by
+      // theta_sigma = theta_0 - sigma/L (theta_0 - theta) (II.28), d theta_sigma/d theta = sigma/L.
+      Pose X_f;
+      Mat62 J_f;
+      const double frac = sigma / L_tot;
+      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), s.delta, X_f, J_f);
+      const Vec3 arm = s.R_MB * X_f.p;
+      const Vec3 P_f = s.p_MB + arm;
+      const Vec3 v_f = J_f.col(0).head<3>() * (s.theta_dot * frac) + J_f.col(1).head<3>() * s.delta_dot;
+      const Vec3 P_f_dot = s.v_MB + s.w_MB.cross(arm) + s.R_MB * v_f;
+      P = P_f - n_M * n_M.dot(P_f - P_M);
+      P_dot = P_f_dot - n_M * n_M.dot(P_f_dot);
+    }
+    const Vec3 d = P - s.p_MB;
+    const Vec3 q = s.R_MB.transpose() * d;
+    const Vec3 q_dot = s.R_MB.transpose() * (P_dot - s.w_MB.cross(d) - s.v_MB);
+    // Proximal arc: delta_p = atan2(-q_y, q_x), beta_p = 2 atan2(rho, q_z).
+    const double rho2 = q.x() * q.x() + q.y() * q.y();
+    const double rho = std::sqrt(rho2);
+    double c_p = 1.0, s_p = 0.0, delta_p_dot = 0.0, rho_dot = 0.0;
+    if (rho > 1e-12) {
+      c_p = q.x() / rho;
+      s_p = -q.y() / rho;
+      delta_p_dot = (q.y() * q_dot.x() - q.x() * q_dot.y()) / rho2;
+      rho_dot = (q.x() * q_dot.x() + q.y() * q_dot.y()) / rho;
+    }
+    const double beta_p = 2.0 * std::atan2(rho, q.z());
+    const double beta_p_dot = 2.0 * (q.z() * rho_dot - rho * q_dot.z()) / (rho2 + q.z() * q.z());
+    Pose X_C;
+    Mat62 J_C;
+    kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
+    const Vec2 rate_p(-beta_p_dot, delta_p_dot);
+    const Vec3 v_C = J_C.topRows<3>() * rate_p;
+    const Vec3 w_C = J_C.bottomRows<3>() * rate_p;
+    if (L_rem <= 0.0) {
+      if (R_BG != nullptr) *R_BG = X_C.R;
+      p = X_C.p;
+      v = v_C;
+      w = w_C;
+      return;
+    }
+    // Remainder: u_r = u - u_p with u = beta (cos delta, sin delta), beta = theta_0 - theta.
+    const double beta = model::kTheta0 - s.theta, c = std::cos(s.delta), sn = std::sin(s.delta);
+    const Vec2 u(beta * c, beta * sn);
+    const Vec2 u_dot = -s.theta_dot * Vec2(c, sn) + beta * s.delta_dot * Vec2(-sn, c);
+    const Vec2 u_p(beta_p * c_p, beta_p * s_p);
+    const Vec2 u_p_dot = beta_p_dot * Vec2(c_p, s_p) + beta_p * delta_p_dot * Vec2(-s_p, c_p);
+    const Vec2 u_r = u - u_p, u_r_dot = u_dot - u_p_dot;
+    const double beta_r = u_r.norm();
+    double c_r = c, s_r = sn, delta_r_dot = 0.0;
+    if (beta_r > 1e-12) {
+      c_r = u_r.x() / beta_r;
+      s_r = u_r.y() / beta_r;
+      delta_r_dot = (c_r * u_r_dot.y() - s_r * u_r_dot.x()) / beta_r;
+    }
+    const double beta_r_dot = c_r * u_r_dot.x() + s_r * u_r_dot.y();
+    Pose X_R;
+    Mat62 J_R;
+    kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_r, c_r, s_r, X_R, J_R);
+    const Vec2 rate_r(-beta_r_dot, delta_r_dot);
+    const Vec3 p_CG = X_C.R * X_R.p;  // in B
+    if (R_BG != nullptr) *R_BG = X_C.R * X_R.R;
+    p = X_C.p + p_CG;
+    w = w_C + X_C.R * (J_R.bottomRows<3>() * rate_r);
+    v = v_C + w_C.cross(p_CG) + X_C.R * (J_R.topRows<3>() * rate_r);
+  }
+  double sigma, L_tot, L_rem, beta_sigma;
+  bool free, world, slides = false;
   Pose X_BC;
+  Vec3 P_M = Vec3::Zero(), n_M = Vec3::Zero();
 };
 
 struct Cost {
@@ -70,10 +217,10 @@ struct Cost {
   double mean_mu2 = 0.0;  // mean |r - r_bar|^2
 };
 
-Cost cost_at(double L, double sigma, double theta_c, double delta_c,
+Cost cost_at(double L, double sigma, const ContactSample& at, ContactFrame frame,
              std::span<const ContactSample> window) {
   Cost c;
-  const GuessedContact model(L, sigma, theta_c, delta_c);
+  const GuessedContact model(L, sigma, at, frame);
   for (const ContactSample& s : window) {
     const double e2 = (model.isa(s) - s.r_sensed).squaredNorm();
     c.mean_mu += std::sqrt(e2);
@@ -85,93 +232,155 @@ Cost cost_at(double L, double sigma, double theta_c, double delta_c,
   return c;
 }
 
-// J(sigma - h), J(sigma), J(sigma + h) and sum_t |dr/dsigma|^2 in one pass.
-struct Local {
-  double j_minus = 0.0, j0 = 0.0, j_plus = 0.0, mean_mu = 0.0, grad2 = 0.0;
-};
-
-Local local_at(double L, double sigma, double h, double theta_c, double delta_c,
-               std::span<const ContactSample> window) {
-  Local o;
-  const GuessedContact m_minus(L, sigma - h, theta_c, delta_c), m_0(L, sigma, theta_c, delta_c),
-      m_plus(L, sigma + h, theta_c, delta_c);
-  for (const ContactSample& s : window) {
-    const Vec3 r_m = m_minus.isa(s);
-    const Vec3 r_0 = m_0.isa(s);
-    const Vec3 r_p = m_plus.isa(s);
-    o.j_minus += (r_m - s.r_sensed).squaredNorm();
-    const double e2 = (r_0 - s.r_sensed).squaredNorm();
-    o.j0 += e2;
-    o.mean_mu += std::sqrt(e2);
-    o.j_plus += (r_p - s.r_sensed).squaredNorm();
-    o.grad2 += ((r_p - r_m) / (2.0 * h)).squaredNorm();
-  }
-  const double n = static_cast<double>(window.size());
-  o.j_minus /= n;
-  o.j0 /= n;
-  o.j_plus /= n;
-  o.mean_mu /= n;
-  return o;
-}
-
 }  // namespace
 
+Vec3 contact_model_isa(double L, double sigma, const ContactSample& at_contact,
+                       const ContactSample& s, ContactFrame frame, Pose* X_BG, Vec3* v, Vec3* w) {
+  const GuessedContact model(L, sigma, at_contact, frame);
+  Vec3 p_, v_, w_;
+  Mat3 R_;
+  model.twist(s, p_, v_, w_, &R_);
+  if (X_BG != nullptr) {
+    X_BG->R = R_;
+    X_BG->p = p_;
+  }
+  if (v != nullptr) *v = v_;
+  if (w != nullptr) *w = w_;
+  return screw_axis(p_, v_, w_).r;
+}
+
 void estimate_contact_location(double L, int intervals, double theta_c, double delta_c,
+                               std::span<const ContactSample> window,
+                               const ContactLocationOptions& options, ContactEstimate& out) {
+  ContactSample at;
+  at.theta = theta_c;
+  at.delta = delta_c;
+  estimate_contact_location(L, intervals, at, window, options, out);
+}
+
+void estimate_contact_location(double L, int intervals, const ContactSample& at,
                                std::span<const ContactSample> window,
                                const ContactLocationOptions& options, ContactEstimate& out) {
   out = ContactEstimate{};
   const int N = std::clamp(intervals, 1, kMaxContactDisks - 1);
   out.num_disks = N + 1;
   out.samples = static_cast<int>(window.size());
+  out.frame = options.frame;
   if (out.samples < options.min_samples || !(L > 0.0)) return;
 
-  // Algorithm 5: mean SMD per guessed disk.
+  // Algorithm 5: mean SMD per guessed disk, for each candidate model (kAuto: both the base-frame
+  // and the world-fixed contact; d0, the free segment, is the same in both). The model whose
+  // best guess explains the motion better is kept, with its table.
   std::array<double, kMaxContactDisks> mean_mu2{};
   int best = 0, best2 = 0;
-  for (int j = 0; j <= N; ++j) {
-    const Cost c = cost_at(L, L * j / N, theta_c, delta_c, window);
-    out.mean_smd[static_cast<size_t>(j)] = c.mean_mu;
-    mean_mu2[static_cast<size_t>(j)] = c.mean_mu2;
-    if (c.mean_mu < out.mean_smd[static_cast<size_t>(best)]) best = j;
-    if (c.mean_mu2 < mean_mu2[static_cast<size_t>(best2)]) best2 = j;
+  const bool automatic = options.frame == ContactFrame::kAuto;
+  const ContactFrame candidates[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kWorld};
+  for (int m = 0; m < (automatic ? 2 : 1); ++m) {
+    const ContactFrame frame = candidates[m];
+    std::array<double, kMaxContactDisks> mu{}, mu2{};
+    int b = 0, b2 = 0;
+    for (int j = 0; j <= N; ++j) {
+      const auto i = static_cast<size_t>(j);
+      if (j == 0 && m > 0) {  // the free segment: already evaluated
+        mu[0] = out.mean_smd[0];
+        mu2[0] = mean_mu2[0];
+        continue;
+      }
+      const Cost c = cost_at(L, L * j / N, at, frame, window);
+      mu[i] = c.mean_mu;
+      mu2[i] = c.mean_mu2;
+      if (c.mean_mu < mu[static_cast<size_t>(b)]) b = j;
+      if (c.mean_mu2 < mu2[static_cast<size_t>(b2)]) b2 = j;
+    }
+    if (m == 0 || mu[static_cast<size_t>(b)] < out.mean_smd[static_cast<size_t>(best)]) {
+      out.mean_smd = mu;
+      mean_mu2 = mu2;
+      best = b;
+      best2 = b2;
+      out.frame = frame;
+    }
   }
+  const ContactFrame frame = out.frame;
   out.valid = true;
   out.disk = best;
   out.sigma_disk = L * best / N;
   out.sigma = out.sigma_disk;
   out.mean_smd_min = out.mean_smd[static_cast<size_t>(best)];
-  const double spacing = L / N;
   if (!options.refine) return;
 
-  // Parabola through the discrete minimum of J and its neighbours (one-sided at the ends).
+  // Successive parabolic interpolation of J(sigma) (the mean squared SMD) from the discrete
+  // minimum and its neighbours (one-sided at the ends): each step evaluates J at the vertex of
+  // the parabola through three points and keeps the best three bracketing points; at most
+  // refine_steps steps, until the step is below 1e-6 L; clamped to the bracket of the discrete
+  // minimum.
   const int k = std::clamp(best2, 1, N - 1);
-  const double ja = mean_mu2[static_cast<size_t>(k - 1)], jb = mean_mu2[static_cast<size_t>(k)],
-               jc = mean_mu2[static_cast<size_t>(k + 1)];
-  const double curv = ja - 2.0 * jb + jc;
-  double sigma = L * best2 / N;
-  if (curv > 0.0) sigma = L * k / N + 0.5 * spacing * (ja - jc) / curv;
+  double xs[3] = {L * (k - 1) / N, L * k / N, L * (k + 1) / N};
+  double js[3] = {mean_mu2[static_cast<size_t>(k - 1)], mean_mu2[static_cast<size_t>(k)],
+                  mean_mu2[static_cast<size_t>(k + 1)]};
+  double mus[3] = {out.mean_smd[static_cast<size_t>(k - 1)], out.mean_smd[static_cast<size_t>(k)],
+                   out.mean_smd[static_cast<size_t>(k + 1)]};
   const double lo = std::max(0.0, L * (best2 - 1) / N), hi = std::min(L, L * (best2 + 1) / N);
-  sigma = std::clamp(sigma, lo, hi);
-
-  // One Newton step on J with central differences, kept inside the bracket; then the
-  // residual and the Gauss-Newton curvature at the result.
-  const double h = 0.02 * spacing;
-  double s_eval = std::clamp(sigma, h, L - h);
-  Local loc = local_at(L, s_eval, h, theta_c, delta_c, window);
-  const double d1 = (loc.j_plus - loc.j_minus) / (2.0 * h);
-  const double d2 = (loc.j_plus - 2.0 * loc.j0 + loc.j_minus) / (h * h);
-  if (d2 > 0.0) {
-    sigma = std::clamp(s_eval - d1 / d2, lo, hi);
-    s_eval = std::clamp(sigma, h, L - h);
-    loc = local_at(L, s_eval, h, theta_c, delta_c, window);
+  // Vertex and curvature J'' of the parabola through the three points.
+  auto vertex = [&xs, &js](double& x_v, double& curv) {
+    const double d01 = (js[1] - js[0]) / (xs[1] - xs[0]), d12 = (js[2] - js[1]) / (xs[2] - xs[1]);
+    curv = 2.0 * (d12 - d01) / (xs[2] - xs[0]);
+    if (!(curv > 0.0)) return false;
+    x_v = 0.5 * (xs[0] + xs[1]) - d01 / curv;
+    return std::isfinite(x_v);
+  };
+  double sigma = L * best2 / N, j_min = mean_mu2[static_cast<size_t>(best2)];
+  double mu_min = out.mean_smd[static_cast<size_t>(best2)];
+  double curv = 0.0;
+  for (int it = 0; it < options.refine_steps; ++it) {
+    double x_v = 0.0;
+    if (!vertex(x_v, curv)) break;
+    x_v = std::clamp(x_v, lo, hi);
+    const int i_best = static_cast<int>(std::min_element(js, js + 3) - js);
+    const bool converged = std::abs(x_v - xs[i_best]) < 1e-6 * L;
+    const Cost c = cost_at(L, x_v, at, frame, window);
+    if (c.mean_mu2 < j_min || it == 0) {
+      sigma = x_v;
+      j_min = c.mean_mu2;
+      mu_min = c.mean_mu;
+    }
+    // Keep three points ordered by sigma: drop the one farthest from the new point among those
+    // that keep the smallest J inside.
+    double nx[4] = {xs[0], xs[1], xs[2], x_v}, nj[4] = {js[0], js[1], js[2], c.mean_mu2},
+           nm[4] = {mus[0], mus[1], mus[2], c.mean_mu};
+    for (int a = 3; a > 0 && nx[a] < nx[a - 1]; --a) {  // insertion into the sorted triple
+      std::swap(nx[a], nx[a - 1]);
+      std::swap(nj[a], nj[a - 1]);
+      std::swap(nm[a], nm[a - 1]);
+    }
+    const int m = static_cast<int>(std::min_element(nj, nj + 4) - nj);
+    const int first = std::clamp(m - 1, 0, 1);  // the window of three around the minimum
+    for (int a = 0; a < 3; ++a) {
+      xs[a] = nx[first + a];
+      js[a] = nj[first + a];
+      mus[a] = nm[first + a];
+    }
+    if (!(xs[0] < xs[1] && xs[1] < xs[2])) break;  // a repeated point: no new parabola
+    if (converged) break;
+  }
+  {
+    double x_v = 0.0;
+    vertex(x_v, curv);
+  }
+  if (j_min > mean_mu2[static_cast<size_t>(best2)]) {  // the refinement found nothing better
+    sigma = L * best2 / N;
+    j_min = mean_mu2[static_cast<size_t>(best2)];
+    mu_min = out.mean_smd[static_cast<size_t>(best2)];
   }
   out.sigma = sigma;
-  out.mean_smd_min = loc.mean_mu;
+  out.mean_smd_min = mu_min;
+  // Gauss-Newton: n J = sum_t |r_t(sigma) - r_bar_t|^2 has the second derivative
+  // 2 sum_t |dr_t/dsigma|^2 at the minimum, so sum_t |dr/dsigma|^2 = n J'' / 2.
   const double n = static_cast<double>(window.size());
-  const double s2 = n * loc.j0 / std::max(3.0 * n - 1.0, 1.0);
+  const double grad2 = 0.5 * n * curv;
+  const double s2 = n * j_min / std::max(3.0 * n - 1.0, 1.0);
   const double inflation = std::min(static_cast<double>(options.correlated_samples), n);
-  if (loc.grad2 > 0.0) {
-    out.sigma_std = std::sqrt(s2 * inflation / loc.grad2);
+  if (grad2 > 0.0) {
+    out.sigma_std = std::sqrt(s2 * inflation / grad2);
   } else {
     out.sigma_std = L;
   }

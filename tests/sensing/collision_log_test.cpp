@@ -67,7 +67,9 @@ TEST(CollisionLog, AnalyzerReadsAGeneratedLogAndFindsTheContact) {
   const CollisionLog log = read_collision_log(test::bajo3seg(), in, "generated.csv");
   ASSERT_EQ(log.t.size(), run.t.size());
   EXPECT_NEAR(log.rate_hz, 125.0, 1e-6);
-  const CollisionAnalysis a = analyze_collision_log(test::bajo3seg(), log, CollisionOptions{});
+  CollisionOptions o;
+  o.contact.frame = ContactFrame::kBase;  // the synthetic contact follows A2 in the base frame
+  const CollisionAnalysis a = analyze_collision_log(test::bajo3seg(), log, o);
   ASSERT_EQ(a.segments.size(), 3u);
   EXPECT_FALSE(a.segments[0].collision.collision);
   EXPECT_FALSE(a.segments[2].collision.collision);

@@ -5,6 +5,8 @@
 #include <vector>
 
 #include "sensing_test_util.hpp"
+#include "tendril/kinematics/segment.hpp"
+#include "tendril/math/so3.hpp"
 #include "tendril/sensing/screw.hpp"
 
 namespace tendril::sensing {
@@ -35,7 +37,9 @@ TEST(ContactLocation, ExactIsaDataGiveTheExactDiskAndSigma) {
       window.push_back(s);
     }
     ContactEstimate e;
-    estimate_contact_location(L, 7, theta_c, delta_c, window, ContactLocationOptions{}, e);
+    ContactLocationOptions a2;
+    a2.frame = ContactFrame::kBase;  // the data follow A2
+    estimate_contact_location(L, 7, theta_c, delta_c, window, a2, e);
     ASSERT_TRUE(e.valid);
     EXPECT_EQ(e.disk, static_cast<int>(std::lround(frac * 7))) << frac;
     EXPECT_NEAR(e.sigma, sigma_true, 1e-4 * L) << frac;
@@ -54,6 +58,7 @@ TEST(ContactLocation, FindsTheDiskOnNoiseFreeSyntheticDataOfEverySegment) {
       const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
       CollisionOptions o;
       o.smd.tracker = TrackerErrorModel{0.0, 0.0, 0.0, 0.0};  // a perfect tracker: epsilon = floor
+      o.contact.frame = ContactFrame::kBase;  // the synthetic contact follows A2 in the base frame
       CollisionDetector det(test::bajo3seg(), o);
       test::feed(det, run);
       const SegmentCollision& s = det.segments()[static_cast<size_t>(k)];
@@ -63,6 +68,121 @@ TEST(ContactLocation, FindsTheDiskOnNoiseFreeSyntheticDataOfEverySegment) {
       EXPECT_NEAR(s.estimate.sigma, c.sigma, 0.05 * L) << "segment " << k << " disk " << disk;
       EXPECT_GT(s.estimate.sigma_std, 0.0);
     }
+  }
+}
+
+// A sample whose base moves in M (rotation and translation) and whose command moves.
+ContactSample moving_sample(double tau) {
+  ContactSample s;
+  s.theta_dot = -0.21;
+  s.delta_dot = 0.33;
+  s.theta = 1.05 + s.theta_dot * tau;
+  s.delta = 0.45 + s.delta_dot * tau;
+  s.w_MB = Vec3(0.12, -0.2, 0.07);
+  s.v_MB = Vec3(0.004, 0.011, -0.003);
+  const Mat3 R0 = math::exp_so3(Vec3(0.3, -0.5, 0.2));
+  s.R_MB = math::exp_so3(s.w_MB * tau) * R0;  // R' = [w]x R with w in M
+  s.p_MB = Vec3(0.01, -0.02, 0.05) + s.v_MB * tau;
+  return s;
+}
+
+ContactSample contact_instant() {
+  ContactSample c = moving_sample(-0.3);
+  c.theta = 1.12;
+  c.delta = 0.38;
+  return c;
+}
+
+TEST(ContactLocation, WorldModelTwistMatchesFiniteDifferencesOfItsPose) {
+  // The kWorld model's v and w (closed form: proximal arc rates from q', bend-vector remainder,
+  // composed twists) against central differences of its own pose X_BG(t) along the sample's
+  // base motion and command; also kBase and the free segment, and sigma = L.
+  const double L = 0.049, h = 1e-6;
+  const ContactSample at = contact_instant();
+  for (ContactFrame frame : {ContactFrame::kWorld, ContactFrame::kNormal, ContactFrame::kBase}) {
+    for (double frac : {0.0, 0.15, 0.43, 0.71, 1.0}) {
+      Pose X, Xm, Xp;
+      Vec3 v, w;
+      contact_model_isa(L, frac * L, at, moving_sample(0.0), frame, &X, &v, &w);
+      contact_model_isa(L, frac * L, at, moving_sample(-h), frame, &Xm);
+      contact_model_isa(L, frac * L, at, moving_sample(h), frame, &Xp);
+      const Vec3 v_fd = (Xp.p - Xm.p) / (2.0 * h);
+      const Vec3 w_fd = math::log_so3(Xp.R * Xm.R.transpose()) / (2.0 * h);
+      const std::string what = std::string(contact_frame_name(frame)) + " sigma/L " + std::to_string(frac);
+      EXPECT_LT((v - v_fd).norm(), 1e-7 + 1e-6 * v.norm()) << what;
+      EXPECT_LT((w - w_fd).norm(), 1e-7 + 1e-6 * w.norm()) << what;
+      EXPECT_GT(w.norm(), 0.05) << what;  // the test moves something
+    }
+  }
+}
+
+TEST(ContactLocation, WorldModelKeepsTheContactPointOnTheObstacleAndReducesToA2) {
+  const double L = 0.049;
+  const ContactSample at = contact_instant();
+  for (double frac : {0.2, 0.5, 0.8, 1.0}) {
+    const double sigma = frac * L;
+    const Vec3 P = at.R_MB * kinematics::segment_frame_at(L, at.theta, at.delta, sigma).p + at.p_MB;
+    // At the contact instant the model is the commanded arc (continuity at t_c).
+    Pose X_at, X_free;
+    contact_model_isa(L, sigma, at, at, ContactFrame::kWorld, &X_at);
+    X_free = kinematics::segment_pose(L, at.theta, at.delta);
+    EXPECT_LT((X_at.p - X_free.p).norm(), 1e-12) << frac;
+    EXPECT_LT((X_at.R - X_free.R).norm(), 1e-12) << frac;
+    // Later, with the base moved: the proximal arc's point at sigma lies on the line from the
+    // base to the world-fixed contact point (the chord points at it).
+    const ContactSample s = moving_sample(0.2);
+    const Vec3 q = s.R_MB.transpose() * (P - s.p_MB);
+    Pose X;
+    Vec3 v, w;
+    contact_model_isa(L, sigma, at, s, ContactFrame::kWorld, &X, &v, &w);
+    const Vec3 chord_q = q.normalized();
+    const double beta_p = 2.0 * std::atan2(std::hypot(q.x(), q.y()), q.z());
+    const double delta_p = std::atan2(-q.y(), q.x());
+    const Vec3 c = kinematics::segment_pose(sigma, model::kTheta0 - beta_p, delta_p).p;
+    EXPECT_LT((c.normalized() - chord_q).norm(), 1e-9) << frac;
+  }
+  // A base at rest at the identity and delta = delta_c: kWorld is A2 (kBase).
+  ContactSample rest;
+  rest.theta = 1.1;
+  rest.delta = 0.4;
+  for (double frac : {0.0, 0.3, 0.6, 0.9}) {
+    ContactSample s = rest;
+    s.theta = 0.98;
+    s.theta_dot = -0.2;
+    const Vec3 r_w = contact_model_isa(L, frac * L, rest, s, ContactFrame::kWorld);
+    const Vec3 r_b = contact_model_isa(L, frac * L, rest, s, ContactFrame::kBase);
+    EXPECT_LT((r_w - r_b).norm(), 1e-12) << frac;
+  }
+}
+
+TEST(ContactLocation, WorldModelDataWithAMovingBaseGiveTheExactDiskAndSigma) {
+  // r_bar from the kWorld model with the base moving: kWorld finds sigma, A2 does not fit.
+  const double L = 0.049;
+  const ContactSample at = contact_instant();
+  // (Not near sigma = L: where the remainder straightens, |u_r| = 0, J has a kink and the
+  // parabolic steps slow down.)
+  for (double frac : {0.2, 0.55, 0.75}) {
+    const double sigma_true = frac * L;
+    std::vector<ContactSample> window;
+    for (int i = 0; i < 63; ++i) {
+      ContactSample s = moving_sample(0.008 * i);
+      s.r_sensed = contact_model_isa(L, sigma_true, at, s, ContactFrame::kWorld);
+      window.push_back(s);
+    }
+    ContactEstimate e;
+    ContactLocationOptions o;  // kAuto
+    o.refine_steps = 12;       // J is less parabolic than under A2: more steps to reach 1e-4 L
+    estimate_contact_location(L, 7, at, window, o, e);
+    ASSERT_TRUE(e.valid);
+    EXPECT_EQ(e.frame, ContactFrame::kWorld) << frac;
+    EXPECT_EQ(e.disk, static_cast<int>(std::lround(frac * 7))) << frac;
+    EXPECT_NEAR(e.sigma, sigma_true, 1e-4 * L) << frac;
+    EXPECT_LT(e.mean_smd_min, 1e-6);
+    ContactLocationOptions a2;
+    a2.frame = ContactFrame::kBase;
+    ContactEstimate e2;
+    estimate_contact_location(L, 7, at, window, a2, e2);
+    EXPECT_GT(e2.mean_smd_min, 1e-4) << frac;  // the base-frame model cannot explain it
   }
 }
 
