@@ -66,6 +66,7 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
   for (int s : segs) {
     const model::Stage& st = robot.stage(s);
     smd_.emplace_back(st.segment.length, options_.smd);
+    base_.emplace_back(options_.smd.filter);
     length_.push_back(st.segment.length);
     const int n = options_.contact.intervals > 0 ? options_.contact.intervals
                                                  : std::max(1, st.segment.disks - 1);
@@ -81,6 +82,7 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
 
 void CollisionDetector::reset() {
   for (SegmentSmd& s : smd_) s.reset();
+  for (BasePoseHistory& b : base_) b.reset();
   jfd_.reset();
   for (SegmentCollision& s : segments_) s = SegmentCollision{};
   std::fill(roles_.begin(), roles_.end(), SegmentRole::kFree);
@@ -113,6 +115,7 @@ void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& p
     const Pose X_BG = X_MB[k].inverse() * X_MG[k];  // IV.12-IV.13
     const auto o = static_cast<Eigen::Index>(psi_offset_[k]);
     const SmdSample& s = smd_[k].update(t, X_BG, psi[o], psi[o + 1], psi_dot[o], psi_dot[o + 1]);
+    base_[k].update(X_MB[k], s.valid ? smd_[k].state().samples - 1 : -1);
     const int ki = static_cast<int>(k);
     if (s.detected_now) {
       SegmentCollision& c = segments_[k];
@@ -242,7 +245,13 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   for (long i = first; i < s.samples && i < first + needed; ++i) {
     const SmdHistorySample& h = smd.history(i);
     if (!h.enabled) continue;
-    window_.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
+    ContactSample& w = window_.emplace_back();  // within the reserved capacity
+    w.theta = h.theta;
+    w.delta = h.delta;
+    w.theta_dot = h.theta_dot;
+    w.delta_dot = h.delta_dot;
+    w.r_sensed = h.r_sensed;
+    base_[ki].fill(i, w);
   }
   if (static_cast<int>(window_.size()) < options_.contact.min_samples && !force) {
     if (!moving) c.located = true;  // no usable motion left: give up (estimate stays invalid)
@@ -251,8 +260,11 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const SmdHistorySample& h0 = smd.history(contact);
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;
-  estimate_contact_location(length_[ki], intervals_[ki], h0.theta, h0.delta, window_,
-                            options_.contact, c.estimate);
+  ContactSample at;
+  at.theta = h0.theta;
+  at.delta = h0.delta;
+  base_[ki].fill(contact, at);
+  estimate_contact_location(length_[ki], intervals_[ki], at, window_, options_.contact, c.estimate);
   c.located = true;
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
 }

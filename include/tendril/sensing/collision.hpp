@@ -145,6 +145,7 @@ class CollisionDetector {
   std::vector<SegmentCollision> segments_;
   std::vector<CollisionEvent> events_;
   std::vector<ContactSample> window_;   // capacity kSmdHistory
+  std::vector<BasePoseHistory> base_;  // measured base poses for the contact model (kWorld)
   std::vector<SegmentRole> roles_;
   int dropped_events_ = 0;
   bool whole_arm_ = false;
