@@ -107,6 +107,36 @@ TEST(HybridScenarios, ContactLossRetractsOrHolds) {
   EXPECT_FALSE(has_event(h, "retracting"));
 }
 
+// Motion type trajectory: the tip follows the scenario's trajectory (a delta sinusoid swings it
+// along y) along the free directions while the force branch presses along x.
+TEST(HybridScenarios, TrajectoryMotionMovesAlongTheFreeDirectionsWhilePressing) {
+  const std::vector<std::string> ov = {"duration=6",
+                                       "controller.hybrid.motion.type=trajectory",
+                                       "trajectory.type=sinusoid",
+                                       "trajectory.coordinate=seg1.delta",
+                                       "trajectory.amplitude=10",
+                                       "trajectory.frequency=0.25",
+                                       "trajectory.start=1",
+                                       "checks=[]"};
+  const Scenario sc = resolve_scenario("force-step", ov);
+  const model::Robot robot = model::resolve_robot(sc.robot);
+  std::unique_ptr<Simulation> sim = make_simulation(robot, sc);
+  Loop loop(sc, robot, *sim);
+  for (int k = 0; k < loop.num_ticks(); ++k) loop.tick(k);
+  const RunResult r = loop.finish();
+  EXPECT_EQ(metric(r, "force.contact_lost"), 0.0);
+  EXPECT_LE(metric(r, "force.sse_g"), 1.0);
+  EXPECT_LE(metric(r, "motion.tangent_error_mm.max"), 1.0);
+  const Recorder& rec = loop.recorder();
+  const int cy = rec.column("tip_true.y");
+  double lo = 1e9, hi = -1e9;
+  for (int i = 0; i < rec.rows(); ++i) {
+    lo = std::min(lo, rec.at(i, cy));
+    hi = std::max(hi, rec.at(i, cy));
+  }
+  EXPECT_GT(hi - lo, 2e-3) << "the tip swung " << (hi - lo) * 1e3 << " mm along y";
+}
+
 // Disengaging goes back to full motion control without a jump: the joint command moves by
 // little more than the rate limit between recorded rows; with the feed-forward lag set to zero
 // the same switch steps it by several times that (so the test can fail).
