@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <mutex>
 
@@ -521,9 +522,11 @@ void HybridLoop::metrics(const Recorder& rec, std::map<std::string, double>& M) 
 }
 
 void HybridLoop::report(const Recorder& rec, ReportData& data) const {
-  data.facts.push_back({"contact", h_.contact + ", pressing along [" + std::to_string(d_.x()).substr(0, 5) + ", " +
-                                        std::to_string(d_.y()).substr(0, 5) + ", " +
-                                        std::to_string(d_.z()).substr(0, 5) + "]"});
+  {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ", pressing along [%.3g, %.3g, %.3g]", d_.x(), d_.y(), d_.z());
+    data.facts.push_back({"contact", h_.contact + buf});
+  }
   std::string src = h_.source;
   if (intrinsic_) src += std::string(" (") + (h_.table == "scan" ? "scanned V.14 tables" : "no table") +
                          (h_.force_calibration ? ", force-calibrated" : "") + ")";
