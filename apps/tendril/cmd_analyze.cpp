@@ -22,6 +22,7 @@ struct AnalyzeCollisionOptions {
   int q = sensing::SmdOptions{}.window_q;
   double epsilon = 0.0;  // > 0: fixed threshold
   bool no_baseline = false;
+  std::string contact_model = "auto";
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -50,6 +51,11 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
     opts.smd.epsilon = o.epsilon;
   }
   if (o.no_baseline) opts.smd.baseline_time = 0.0;
+  if (o.contact_model == "auto") opts.contact.frame = sensing::ContactFrame::kAuto;
+  else if (o.contact_model == "base") opts.contact.frame = sensing::ContactFrame::kBase;
+  else if (o.contact_model == "world") opts.contact.frame = sensing::ContactFrame::kWorld;
+  else if (o.contact_model == "normal") opts.contact.frame = sensing::ContactFrame::kNormal;
+  else throw ArgError("--contact-model", "must be auto, base, world or normal, got '" + o.contact_model + "'");
   std::string why;
   if (!opts.smd.filter.is_valid(&why)) throw ArgError("--window", why);
   if (!opts.is_valid(&why)) throw ArgError("analyze collision", why);
@@ -83,6 +89,7 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
                        {"sigma", number_json(c.estimate.sigma)},
                        {"sigma_std", number_json(c.estimate.sigma_std)},
                        {"samples", c.estimate.samples},
+                       {"model", sensing::contact_frame_name(c.estimate.frame)},
                        {"theta_c", number_json(c.contact_theta)},
                        {"delta_c", number_json(c.contact_delta)},
                        {"mean_smd", mean_smd}};
@@ -178,6 +185,10 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   cmd->add_option("--q", o->q, "Q of IV.17 [samples] (default 12)");
   cmd->add_option("--epsilon", o->epsilon, "Fixed SMD threshold [m] instead of the adaptive one");
   cmd->add_flag("--no-baseline", o->no_baseline, "Test the raw SMD of IV.14 (no bias baseline)");
+  cmd->add_option("--contact-model", o->contact_model,
+                  "Algorithm 5's contact model: auto (default: base or world, the better fit), "
+                  "base (A2, fixed in the segment's base), world (fixed in the tracker frame), "
+                  "normal (blocked along the push direction only)");
   ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
 }
 

@@ -130,6 +130,11 @@ TEST(ContactEstimationExperiment, OneTrialPerDiskGivesTheTableOfMeanSmdPerGuesse
   }
   EXPECT_GE(located, 8);
   EXPECT_GE(metric(r, "disk_within_1.seg1"), 0.8);
+  // Segment 2: the rod holds the point in the tracker frame while segment 1 yields; the
+  // base-frame model (A2) alone found d0 in every trial (disk_within_1 = 0), the tracker-frame
+  // model 3 of 5 (d2 is not detected, d6 reads d0) and sigma within 10 % of L (median).
+  EXPECT_GE(metric(r, "disk_within_1.seg2"), 0.6);
+  EXPECT_LE(metric(r, "sigma_error_frac.median.seg2"), 0.1);
 }
 
 }  // namespace
