@@ -53,6 +53,19 @@ std::string calibration_key(const Scenario& sc, const VecX& psi0) {
   return std::string(e.c_str()) + "\n" + scenario_to_yaml(plant_only);
 }
 
+// A deep copy (the force calibration table is held by unique_ptr).
+std::shared_ptr<HybridCalibration> copy_of(const HybridCalibration& c) {
+  auto out = std::make_shared<HybridCalibration>();
+  out->tables = c.tables;
+  if (c.force_calibration) out->force_calibration = std::make_unique<statics::UncertaintyTable>(*c.force_calibration);
+  out->scan_samples = c.scan_samples;
+  out->simulated_time = c.simulated_time;
+  out->force_rms_before = c.force_rms_before;
+  out->force_rms_after = c.force_rms_after;
+  out->cached = c.cached;
+  return out;
+}
+
 std::string gram_label(double newton) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g g", newton / kGram);
@@ -73,15 +86,7 @@ std::shared_ptr<const HybridCalibration> hybrid_calibration(const Scenario& sc, 
     const std::lock_guard<std::mutex> lock(mutex);
     const auto it = cache.find(key);
     if (it != cache.end()) {
-      auto hit = std::make_shared<HybridCalibration>();
-      hit->tables = it->second->tables;
-      if (it->second->force_calibration) {
-        hit->force_calibration = std::make_unique<statics::UncertaintyTable>(*it->second->force_calibration);
-      }
-      hit->scan_samples = it->second->scan_samples;
-      hit->simulated_time = it->second->simulated_time;
-      hit->force_rms_before = it->second->force_rms_before;
-      hit->force_rms_after = it->second->force_rms_after;
+      auto hit = copy_of(*it->second);
       hit->cached = true;
       return hit;
     }
@@ -133,14 +138,7 @@ std::shared_ptr<const HybridCalibration> hybrid_calibration(const Scenario& sc, 
   }
   {
     const std::lock_guard<std::mutex> lock(mutex);
-    auto stored = std::make_shared<HybridCalibration>();
-    stored->tables = out->tables;
-    if (out->force_calibration) stored->force_calibration = std::make_unique<statics::UncertaintyTable>(*out->force_calibration);
-    stored->scan_samples = out->scan_samples;
-    stored->simulated_time = out->simulated_time;
-    stored->force_rms_before = out->force_rms_before;
-    stored->force_rms_after = out->force_rms_after;
-    cache[key] = stored;
+    cache[key] = copy_of(*out);
   }
   return out;
 }
@@ -415,6 +413,7 @@ void HybridLoop::metrics(const Recorder& rec, std::map<std::string, double>& M) 
   M["force.contact_loss_detected"] = loss_detected_;
   if (calibration_) {
     M["calibration.samples"] = calibration_->scan_samples;
+    M["calibration.simulated_time_s"] = calibration_->simulated_time;
     if (calibration_->force_calibration) {
       M["force_calibration.rms_before_g"] = calibration_->force_rms_before / kGram;
       M["force_calibration.rms_after_g"] = calibration_->force_rms_after / kGram;
