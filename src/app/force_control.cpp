@@ -6,6 +6,7 @@
 
 #include "tendril/app/experiment.hpp"
 #include "tendril/kinematics/chain.hpp"
+#include "tendril/kinematics/from_pose.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/statics/actuation.hpp"
 
@@ -38,6 +39,10 @@ void home(sim::Plant& plant, const Eigen::Ref<const VecX>& q, double dt, double 
 }
 
 }  // namespace
+
+const char* estimator_configuration_name(EstimatorConfiguration c) {
+  return c == EstimatorConfiguration::kTracked ? "tracked" : "commanded";
+}
 
 bool CalibrationScanOptions::is_valid(const Robot& robot, std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -205,6 +210,7 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
                                         o.table ? std::vector<const statics::UncertaintyTable*>{o.table}
                                                 : std::vector<const statics::UncertaintyTable*>{});
   sensor.set_force_calibration(o.force_calibration);
+  if (o.table && o.capstan.identified) sensor.set_capstan_friction({o.capstan});
   const control::ContactDescription contact = control::point_contact(-d);
   const statics::ContactPrior prior = control::contact_prior(contact);
   hc.engage(contact);
@@ -226,6 +232,25 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
   if (o.source == control::WrenchSource::kSensor && ft < 0) {
     throw InputError("force trial: source sensor: the plant has no tip force sensor");
   }
+  // Trackers of the segments' base and end disks (names as the plant gives them).
+  const int nseg = robot.num_segments();
+  std::vector<int> tracker_end(static_cast<size_t>(nseg), -1);
+  int tracker_base = -1;
+  for (size_t k = 0; k < plant.trackers().size(); ++k) {
+    const std::string& nm = plant.trackers()[k].name;
+    if (nm == "tracker.base") tracker_base = static_cast<int>(k);
+    for (int s = 0; s < nseg; ++s) {
+      if (nm == "tracker." + robot.stage(robot.segment_stages()[static_cast<size_t>(s)]).name) {
+        tracker_end[static_cast<size_t>(s)] = static_cast<int>(k);
+      }
+    }
+  }
+  const bool tracked = o.estimator_configuration == EstimatorConfiguration::kTracked;
+  if (tracked && (tracker_base < 0 || tracker_end.back() < 0)) {
+    throw InputError("force trial: estimator_configuration tracked: the plant has no trackers on the base and end disks");
+  }
+  VecX psi_est = o.psi0;
+  Pose X_base, X_end;
   double t = 0.0;
   double peak = 0.0;
   for (int k = 0; k < n; ++k, t = k * dt) {
@@ -237,7 +262,21 @@ ForceTrialResult run_force_trial(const Robot& robot, const ForceTrialOptions& o,
       w_ref.head<3>() = -f_ref * d;
       plant.joint_efforts(tau);
       tau = -tau;  // tension-positive load cells -> push-positive actuation forces
-      const Vec6 w_est = sensor.update(hc.psi(), hc.state().psi_dot, tau, prior);
+      psi_est = hc.psi();
+      if (tracked) {
+        // III.9-III.11: each segment's theta, delta from its base and end disk poses; delta is
+        // unwrapped next to the command (undefined when straight: the command's).
+        for (int s = 0; s < nseg; ++s) {
+          const int tb = s == 0 ? tracker_base : tracker_end[static_cast<size_t>(s - 1)];
+          const int te = tracker_end[static_cast<size_t>(s)];
+          if (tb < 0 || te < 0 || !plant.tracker_pose(tb, X_base) || !plant.tracker_pose(te, X_end)) continue;
+          const kinematics::SegmentConfiguration c = kinematics::configuration_from_poses(X_base, X_end);
+          const int j = robot.stage(robot.segment_stages()[static_cast<size_t>(s)]).psi_offset;
+          psi_est[j] = std::clamp(c.theta, robot.psi_min()[j], robot.psi_max()[j]);
+          if (c.delta_defined) psi_est[j + 1] = hc.psi()[j + 1] + std::remainder(c.delta - hc.psi()[j + 1], 2.0 * M_PI);
+        }
+      }
+      const Vec6 w_est = sensor.update(psi_est, hc.state().psi_dot, tau, prior);
       if (t >= o.step_time) {
         r.raw_estimate.push_back(sensor.raw().head<3>());
         r.true_force.push_back(R_WB.transpose() * plant.equilibrium().probe_force_W);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/math/so3.hpp"
@@ -394,6 +395,10 @@ bool IntrinsicSensingOptions::is_valid(std::string* why) const {
     if (why) *why = "direction_threshold: must be >= 0";
     return false;
   }
+  if (!(direction_band >= 0.0) || !std::isfinite(direction_band)) {
+    if (why) *why = "direction_band: must be a finite number >= 0";
+    return false;
+  }
   return true;
 }
 
@@ -418,7 +423,29 @@ IntrinsicWrenchSensor::IntrinsicWrenchSensor(const Robot& robot, IntrinsicSensin
     }
   }
   direction_.assign(segs.size(), statics::MotionDirection::kBending);
+  extreme_.assign(segs.size(), std::numeric_limits<double>::quiet_NaN());
   lambda_ = VecX::Zero(robot.num_q());
+  tau_model_ = VecX::Zero(robot.num_q());
+  tau_eff_ = VecX::Zero(robot.num_q());
+  lambda_other_ = VecX::Zero(robot.num_q());
+}
+
+void IntrinsicWrenchSensor::set_capstan_friction(std::vector<statics::CapstanFriction> friction) {
+  const size_t n = robot_->segment_stages().size();
+  if (!friction.empty() && friction.size() != n) {
+    throw InputError("capstan friction: robot '" + robot_->name() + "' has " + std::to_string(n) +
+                     " segments, got " + std::to_string(friction.size()) + " friction models");
+  }
+  for (const statics::CapstanFriction& f : friction) {
+    if (f.identified && !(std::isfinite(f.c0) && std::isfinite(f.c1))) {
+      throw InputError("capstan friction: c0 and c1 must be finite");
+    }
+  }
+  friction_ = std::move(friction);
+  any_friction_ = false;
+  for (size_t s = 0; s < friction_.size(); ++s) {
+    any_friction_ = any_friction_ || (friction_[s].identified && s < tables_.size() && tables_[s] != nullptr);
+  }
 }
 
 void IntrinsicWrenchSensor::set_force_calibration(const statics::UncertaintyTable* table) {
@@ -431,6 +458,7 @@ void IntrinsicWrenchSensor::set_force_calibration(const statics::UncertaintyTabl
 
 void IntrinsicWrenchSensor::reset_directions(statics::MotionDirection d) {
   std::fill(direction_.begin(), direction_.end(), d);
+  std::fill(extreme_.begin(), extreme_.end(), std::numeric_limits<double>::quiet_NaN());
 }
 
 const Vec6& IntrinsicWrenchSensor::update(const Eigen::Ref<const VecX>& psi,
@@ -443,7 +471,18 @@ const Vec6& IntrinsicWrenchSensor::update(const Eigen::Ref<const VecX>& psi,
   for (size_t s = 0; s < segs.size(); ++s) {
     const model::Stage& st = robot.stage(segs[s]);
     const double theta_dot = psi_dot[st.psi_offset];
-    if (std::abs(theta_dot) > options_.direction_threshold) {
+    if (options_.direction_band > 0.0) {
+      // Play operator: bending drives theta down, straightening up; the direction turns once
+      // theta has come back by the band from the furthest point reached.
+      const double th = psi[st.psi_offset];
+      double& ex = extreme_[s];
+      const bool bending = direction_[s] == statics::MotionDirection::kBending;
+      if (std::isnan(ex) || (bending ? th < ex : th > ex)) ex = th;
+      if (bending ? th > ex + options_.direction_band : th < ex - options_.direction_band) {
+        direction_[s] = bending ? statics::MotionDirection::kStraightening : statics::MotionDirection::kBending;
+        ex = th;
+      }
+    } else if (std::abs(theta_dot) > options_.direction_threshold) {
       direction_[s] = statics::motion_direction(theta_dot);
     }
     if (s < tables_.size() && tables_[s] != nullptr) {
@@ -451,7 +490,34 @@ const Vec6& IntrinsicWrenchSensor::update(const Eigen::Ref<const VecX>& psi,
                          lambda_.segment(st.q_offset, st.q_count));  // V.14
     }
   }
-  w_ = statics::estimate_wrench(robot, sws_, psi, tau_sensed, lambda_, prior, options_.estimate).w;
+  if (any_friction_) {
+    // Capstan friction on the load increment (docs/hybrid.md): the table's lambda_d is the
+    // free-space deviation in direction d; what the load cells see beyond it went through the
+    // line's friction, e^{s kappa}. s per line from the two tables: the direction whose sensed
+    // force has the larger magnitude is the one in which the actuator drives the line.
+    tau_model_ = statics::actuation_forces(robot, sws_, psi, Vec6::Zero());
+    tau_eff_ = tau_sensed - lambda_;
+    for (size_t s = 0; s < segs.size(); ++s) {
+      if (s >= friction_.size() || !friction_[s].identified || s >= tables_.size() || tables_[s] == nullptr) continue;
+      const model::Stage& st = robot.stage(segs[s]);
+      const statics::MotionDirection other = direction_[s] == statics::MotionDirection::kBending
+                                                 ? statics::MotionDirection::kStraightening
+                                                 : statics::MotionDirection::kBending;
+      tables_[s]->lookup(other, psi[st.psi_offset], psi[st.psi_offset + 1],
+                         lambda_other_.segment(st.q_offset, st.q_count));
+      const double kappa = friction_[s].exponent(psi[st.psi_offset]);
+      for (int k = 0; k < st.q_count; ++k) {
+        const Eigen::Index a = st.q_offset + k;
+        const double here = tau_model_[a] + lambda_[a], there = tau_model_[a] + lambda_other_[a];
+        if (!(here * there > 0.0)) continue;  // no consistent friction direction: additive
+        const double sgn = std::abs(here) >= std::abs(there) ? 1.0 : -1.0;
+        tau_eff_[a] = tau_model_[a] + std::exp(-sgn * kappa) * (tau_sensed[a] - here);
+      }
+    }
+    w_ = statics::estimate_wrench(robot, sws_, psi, tau_eff_, lambda_none_, prior, options_.estimate).w;
+  } else {
+    w_ = statics::estimate_wrench(robot, sws_, psi, tau_sensed, lambda_, prior, options_.estimate).w;
+  }
   if (force_calibration_ != nullptr && !segs.empty()) {
     const model::Stage& st = robot.stage(segs.back());
     Eigen::Map<VecX> out(cal_.data(), 12);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tendril/model/error.hpp"
+#include "tendril/statics/actuation.hpp"
 
 namespace tendril::statics {
 
@@ -49,6 +50,7 @@ UncertaintyTable::UncertaintyTable(const UncertaintyGrid& grid, int num_values, 
   values_.assign(2 * nodes * static_cast<size_t>(num_values_), 0.0);
   sum_.assign(values_.size(), 0.0);
   weight_.assign(2 * nodes, 0.0);
+  sampled_.assign(2 * nodes, 0.0);
 }
 
 size_t UncertaintyTable::index(MotionDirection d, int i, int j) const {
@@ -61,6 +63,11 @@ Eigen::Map<const VecX> UncertaintyTable::node(MotionDirection d, int i, int j) c
   assert(i >= 0 && i < grid_.theta_nodes() && j >= 0 && j < grid_.delta_nodes());
   return Eigen::Map<const VecX>(values_.data() + index(d, i, j) * static_cast<size_t>(num_values_),
                                 num_values_);
+}
+
+double UncertaintyTable::node_weight(MotionDirection d, int i, int j) const {
+  assert(i >= 0 && i < grid_.theta_nodes() && j >= 0 && j < grid_.delta_nodes());
+  return sampled_[index(d, i, j)];
 }
 
 void UncertaintyTable::set_node(MotionDirection d, int i, int j, const Eigen::Ref<const VecX>& values) {
@@ -138,6 +145,7 @@ int UncertaintyTable::finish_samples() {
       ++empty;
     }
   }
+  for (size_t idx = 0; idx < weight_.size(); ++idx) sampled_[idx] += weight_[idx];
   std::fill(sum_.begin(), sum_.end(), 0.0);
   std::fill(weight_.begin(), weight_.end(), 0.0);
   return empty;
@@ -321,6 +329,81 @@ void lookup_robot(const model::Robot& robot, int stage, const UncertaintyTable& 
   assert(st.q_count == table.num_values() && lambda.size() == robot.num_q());
   table.lookup(motion_direction(theta_dot), psi[st.psi_offset], psi[st.psi_offset + 1],
                lambda.segment(st.q_offset, st.q_count));
+}
+
+double CapstanFriction::exponent(double theta) const {
+  return c0 + c1 * std::abs(model::kTheta0 - theta);
+}
+
+CapstanFriction identify_capstan_friction(const model::Robot& robot, int stage, const UncertaintyTable& table,
+                                          const Eigen::Ref<const VecX>& psi_base, double min_force) {
+  const model::Stage& st = table_stage(robot, stage, table);
+  if (psi_base.size() != 0 && psi_base.size() != robot.num_psi()) {
+    throw InputError("capstan friction: psi_base must have " + std::to_string(robot.num_psi()) + " values");
+  }
+  if (!(min_force >= 0.0)) throw InputError("capstan friction: min_force must be >= 0");
+  const UncertaintyGrid& g = table.grid();
+  const MotionDirection B = MotionDirection::kBending, S = MotionDirection::kStraightening;
+  // A loaded table carries no sample weights: every node counts as sampled.
+  double total = 0.0;
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) total += table.node_weight(B, i, j) + table.node_weight(S, i, j);
+  }
+  StaticsWorkspace sws(robot);
+  VecX psi = psi_base.size() ? VecX(psi_base) : robot.psi_home();
+  struct Pair {
+    double bend, diff, sum;  // |Theta|, |tau_s - tau_b|, |tau_s + tau_b|
+  };
+  std::vector<Pair> pairs;
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      if (total > 0.0 && !(table.node_weight(B, i, j) > 0.0 && table.node_weight(S, i, j) > 0.0)) continue;
+      psi[st.psi_offset] = table.node_theta(i);
+      psi[st.psi_offset + 1] = table.node_delta(j);
+      const VecX& tau = actuation_forces(robot, sws, psi, Vec6::Zero());
+      for (int k = 0; k < st.q_count; ++k) {
+        const double tm = tau[st.q_offset + k];
+        const double ts = tm + table.node(S, i, j)[k], tb = tm + table.node(B, i, j)[k];
+        if (!(ts * tb > 0.0) || !(std::abs(ts + tb) >= min_force)) continue;
+        pairs.push_back({std::abs(model::kTheta0 - table.node_theta(i)), std::abs(ts - tb), std::abs(ts + tb)});
+      }
+    }
+  }
+  if (pairs.size() < 3) {
+    throw InputError("capstan friction: segment '" + st.name + "': only " + std::to_string(pairs.size()) +
+                     " node-line pairs with both directions sampled and |tau| >= min_force (3 needed)");
+  }
+  // Linear start (tanh k ~ k): diff = (c0 + c1 b) sum, then Gauss-Newton on
+  // r = diff - tanh(c0 + c1 b) sum.
+  Vec2 c = Vec2::Zero();
+  for (int it = 0; it < 20; ++it) {
+    Mat2 JtJ = Mat2::Zero();
+    Vec2 Jtr = Vec2::Zero();
+    for (const Pair& p : pairs) {
+      const double k = c[0] + c[1] * p.bend;
+      const double th = it == 0 ? 0.0 : std::tanh(k);
+      const double dth = it == 0 ? 1.0 : 1.0 - th * th;
+      const double r = it == 0 ? p.diff : p.diff - th * p.sum;
+      const Vec2 J(dth * p.sum, dth * p.sum * p.bend);
+      JtJ += J * J.transpose();
+      Jtr += J * r;
+    }
+    const Vec2 step = JtJ.ldlt().solve(Jtr);
+    c = it == 0 ? step : Vec2(c + step);
+    if (it > 0 && step.norm() < 1e-12) break;
+  }
+  CapstanFriction out;
+  out.identified = true;
+  out.c0 = c[0];
+  out.c1 = c[1];
+  out.nodes = static_cast<int>(pairs.size());
+  double se = 0.0;
+  for (const Pair& p : pairs) {
+    const double r = p.diff - std::tanh(c[0] + c[1] * p.bend) * p.sum;
+    se += r * r;
+  }
+  out.rms = std::sqrt(se / static_cast<double>(pairs.size()));
+  return out;
 }
 
 }  // namespace tendril::statics

@@ -443,3 +443,70 @@ TEST(IntrinsicWrenchSensor, ForceCalibrationAppliesTheAffineMap) {
 
 }  // namespace
 }  // namespace tendril::control
+
+namespace tendril::control {
+namespace {
+
+// Load cells behind capstan friction: tau_sensed = e^{s kappa} (tau_robot + preload) per line,
+// the two direction tables recorded the same way in free space. The additive table (V.14)
+// leaves the load increment scaled by e^{s kappa}; with the friction the tip force comes back.
+TEST(IntrinsicWrenchSensor, CapstanFrictionTakesTheLoadIncrementBackToTheRobotSide) {
+  Probe p(50.0, 0.0);
+  statics::StaticsWorkspace sws(p.robot);
+  const double c0 = 0.08, c1 = 0.1, preload = 0.4;
+  const double s_bend[3] = {1.0, -1.0, -1.0};  // bending: the actuator drives line 1, the robot 2, 3
+  statics::UncertaintyTable table(statics::UncertaintyGrid{}, 3, "seg1");
+  VecX psi = p.psi;
+  for (int i = 0; i < table.grid().theta_nodes(); ++i) {
+    for (int j = 0; j < table.grid().delta_nodes(); ++j) {
+      psi[1] = table.node_theta(i);
+      psi[2] = table.node_delta(j);
+      const VecX tau = statics::actuation_forces(p.robot, sws, psi, Vec6::Zero()).segment(1, 3);
+      const double kappa = c0 + c1 * std::abs(model::kTheta0 - psi[1]);
+      for (int d = 0; d < 2; ++d) {
+        Eigen::Vector3d dev;
+        for (int k = 0; k < 3; ++k) {
+          const double s = d == 0 ? s_bend[k] : -s_bend[k];
+          dev[k] = std::exp(s * kappa) * (tau[k] + preload) - tau[k];
+        }
+        table.set_node(static_cast<statics::MotionDirection>(d), i, j, dev);
+      }
+    }
+  }
+  // At a node (theta = 50 deg, delta = 0) the tables are exact; the sensed forces under a tip force.
+  Vec6 w = Vec6::Zero();
+  w[0] = -0.12;
+  VecX tau = statics::actuation_forces(p.robot, sws, p.psi, w);
+  const double kappa = c0 + c1 * 40.0 * kDeg;
+  for (int k = 0; k < 3; ++k) tau[1 + k] = std::exp(s_bend[k] * kappa) * (tau[1 + k] + preload);
+  const statics::ContactPrior prior = contact_prior(point_contact(Vec3::UnitX()));
+  const VecX rate = VecX::Zero(3);
+  IntrinsicWrenchSensor additive(p.robot, IntrinsicSensingOptions{}, {&table});
+  const double f_additive = additive.update(p.psi, rate, tau, prior)[0];
+  EXPECT_GT(std::abs(f_additive + 0.12), 0.005) << "the additive table should leave the friction in";
+  IntrinsicWrenchSensor sensor(p.robot, IntrinsicSensingOptions{}, {&table});
+  statics::CapstanFriction f;
+  f.identified = true;
+  f.c0 = c0;
+  f.c1 = c1;
+  sensor.set_capstan_friction({f});
+  const Vec6 est = sensor.update(p.psi, rate, tau, prior);
+  EXPECT_NEAR(est[0], -0.12, 1e-6);
+  EXPECT_LT(est.segment<2>(1).norm(), 1e-6);
+  EXPECT_EQ(sensor.direction(0), statics::MotionDirection::kBending);
+  // The friction identified from these tables is the one they were made with.
+  const statics::CapstanFriction id = statics::identify_capstan_friction(p.robot, 1, table, p.psi);
+  EXPECT_NEAR(id.c0, c0, 1e-6);
+  EXPECT_NEAR(id.c1, c1, 1e-6);
+  // An unidentified friction leaves the table additive; a wrong count is rejected.
+  IntrinsicWrenchSensor plain(p.robot, IntrinsicSensingOptions{}, {&table});
+  plain.set_capstan_friction({statics::CapstanFriction{}});
+  EXPECT_NEAR(plain.update(p.psi, rate, tau, prior)[0], f_additive, 1e-12);
+  EXPECT_THROW(sensor.set_capstan_friction({f, f}), InputError);
+  testing::AllocationScope scope;
+  sensor.update(p.psi, rate, tau, prior);
+  EXPECT_EQ(scope.count(), 0u);
+}
+
+}  // namespace
+}  // namespace tendril::control

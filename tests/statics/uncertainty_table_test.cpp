@@ -174,3 +174,88 @@ TEST(UncertaintyTable, BadFilesGiveClearErrors) {
 
 }  // namespace
 }  // namespace tendril::test
+
+namespace tendril::test {
+namespace {
+
+using statics::MotionDirection;
+using statics::UncertaintyGrid;
+using statics::UncertaintyTable;
+
+// Capstan friction from the two direction tables: synthetic scan tables of probe1seg whose
+// sensed forces are tau_d = e^{s_d kappa} (tau_model + preload), kappa = c0 + c1 |Theta|, with a
+// line-dependent sliding pattern (s_s = -s_b). The identification recovers c0 and c1.
+UncertaintyTable capstan_table(const model::Robot& robot, double c0, double c1, bool sample, bool partial) {
+  UncertaintyGrid g;
+  g.delta_min = -15.0 * M_PI / 180.0;
+  g.delta_max = 15.0 * M_PI / 180.0;
+  g.delta_cells = 6;
+  UncertaintyTable t(g, 3, "seg1");
+  statics::StaticsWorkspace sws(robot);
+  VecX psi = robot.psi_home();
+  const int seg = robot.stage_index("seg1");
+  const int it = robot.stage(seg).psi_offset;
+  const double s_straighten[3] = {-1.0, 1.0, 1.0};
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      psi[it] = node_theta(g, i);
+      psi[it + 1] = node_delta(g, j);
+      const VecX tau = statics::actuation_forces(robot, sws, psi, Vec6::Zero()).segment(1, 3);
+      const double kappa = c0 + c1 * std::abs(M_PI / 2 - psi[it]);
+      for (int d = 0; d < 2; ++d) {
+        if (partial && d == 0 && i % 3 == 0) continue;  // unsampled nodes keep a zero deviation
+        Eigen::Vector3d dev;
+        for (int k = 0; k < 3; ++k) {
+          const double s = d == 1 ? s_straighten[k] : -s_straighten[k];
+          dev[k] = std::exp(s * kappa) * (tau[k] + 0.4) - tau[k];
+        }
+        if (sample) {
+          t.add_sample(static_cast<MotionDirection>(d), psi[it], psi[it + 1], dev);
+        } else {
+          t.set_node(static_cast<MotionDirection>(d), i, j, dev);
+        }
+      }
+    }
+  }
+  if (sample) t.finish_samples();
+  return t;
+}
+
+TEST(CapstanFriction, IdentifiedFromTheTwoDirectionTables) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const int seg = robot.stage_index("seg1");
+  for (const bool sample : {false, true}) {
+    const UncertaintyTable t = capstan_table(robot, 0.08, 0.1, sample, false);
+    const statics::CapstanFriction f = statics::identify_capstan_friction(robot, seg, t);
+    EXPECT_TRUE(f.identified);
+    EXPECT_NEAR(f.c0, 0.08, 1e-6) << "sampled " << sample;
+    EXPECT_NEAR(f.c1, 0.1, 1e-6);
+    EXPECT_LT(f.rms, 1e-6);
+    EXPECT_GT(f.nodes, 100);
+    EXPECT_NEAR(f.exponent(40.0 * M_PI / 180.0), 0.08 + 0.1 * 50.0 * M_PI / 180.0, 1e-6);
+  }
+  // Nodes a direction never sampled (zero deviation) are left out of the fit; counted in,
+  // they would pull the friction toward zero.
+  const UncertaintyTable partial = capstan_table(robot, 0.08, 0.1, true, true);
+  const statics::CapstanFriction f = statics::identify_capstan_friction(robot, seg, partial);
+  EXPECT_NEAR(f.c0, 0.08, 1e-6);
+  EXPECT_NEAR(f.c1, 0.1, 1e-6);
+  // No friction: the two tables agree.
+  const statics::CapstanFriction none =
+      statics::identify_capstan_friction(robot, seg, capstan_table(robot, 0.0, 0.0, false, false));
+  EXPECT_NEAR(none.c0, 0.0, 1e-9);
+  EXPECT_NEAR(none.c1, 0.0, 1e-9);
+}
+
+TEST(CapstanFriction, BadInputIsRejected) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const UncertaintyTable t = capstan_table(robot, 0.08, 0.1, false, false);
+  EXPECT_THROW(statics::identify_capstan_friction(robot, robot.stage_index("insertion"), t), InputError);
+  EXPECT_THROW(statics::identify_capstan_friction(robot, robot.stage_index("seg1"), t, VecX::Zero(2)), InputError);
+  EXPECT_THROW(statics::identify_capstan_friction(robot, robot.stage_index("seg1"), t, VecX(), -1.0), InputError);
+  // Every force below min_force: nothing to fit.
+  EXPECT_THROW(statics::identify_capstan_friction(robot, robot.stage_index("seg1"), t, VecX(), 1e3), InputError);
+}
+
+}  // namespace
+}  // namespace tendril::test

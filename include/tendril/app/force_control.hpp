@@ -54,6 +54,17 @@ CalibrationScanResult calibrate_uncertainty_table(const model::Robot& robot,
                                                   const CalibrationScanOptions& options,
                                                   std::uint64_t seed);
 
+/// Where the intrinsic estimator's configuration comes from.
+enum class EstimatorConfiguration {
+  kCommanded,  ///< the controller's commanded Psi (the reference's choice)
+  kTracked,    ///< theta, delta of each segment from the EM trackers on its base and end disks
+               ///< (III.9-III.11, kinematics::configuration_from_poses); other coordinates
+               ///< and segments without both poses keep the command
+};
+
+/// "commanded" or "tracked".
+const char* estimator_configuration_name(EstimatorConfiguration c);
+
 /// One force step against a soft block (Figs. V.9-V.12).
 struct ForceTrialOptions {
   VecX psi0;                            ///< commanded start configuration (n)
@@ -68,6 +79,12 @@ struct ForceTrialOptions {
   double probe_radius = 0.005;          ///< [m] (Ch. V probe)
   control::WrenchSource source = control::WrenchSource::kEstimator;
   const statics::UncertaintyTable* table = nullptr;  ///< V.14 table (estimator), may be null
+  /// Capstan friction of the segment's lines identified from the table
+  /// (statics::identify_capstan_friction); not identified: the table alone (V.14).
+  statics::CapstanFriction capstan;
+  /// Configuration at which the estimator is evaluated (the direction of motion for the
+  /// tables always follows the commanded rates).
+  EstimatorConfiguration estimator_configuration = EstimatorConfiguration::kCommanded;
   /// Force calibration of the estimator (IntrinsicWrenchSensor::set_force_calibration), may be null.
   const statics::UncertaintyTable* force_calibration = nullptr;
   control::HybridOptions hybrid;

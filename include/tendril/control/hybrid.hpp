@@ -222,6 +222,11 @@ struct IntrinsicSensingOptions {
   /// |theta_dot| below this keeps the last direction of motion for the table [rad/s]: a line
   /// that stopped keeps the friction of the way it moved.
   double direction_threshold = 1e-3;
+  /// Stick band of the direction of motion [rad]: with > 0 the direction changes only once
+  /// theta has moved back by this much from its furthest point in the current direction (a
+  /// play operator: lines stay stuck in the capstan band until the command has moved back by
+  /// the band's stretch, docs/hybrid.md). 0: the rate threshold alone.
+  double direction_band = 0.0;
   bool is_valid(std::string* why) const;
 };
 
@@ -245,6 +250,15 @@ class IntrinsicWrenchSensor {
   /// force f = C f_est + c0 [N] (the moment is left as estimated). Null: no correction. The
   /// table must outlive the sensor. Throws InputError for a table without 12 values per node.
   void set_force_calibration(const statics::UncertaintyTable* table);
+  /// Capstan friction of each segment's lines (statics::identify_capstan_friction, from the
+  /// two direction tables), one per segment stage in segment order, or empty: none. With it the
+  /// load increment the load cells see beyond the table's free-space force is taken back to
+  /// the robot side, tau_r = tau_model + e^{-s kappa} (tau_sensed - lambda_d - tau_model), with
+  /// s = +1 for a line the actuator drives in the table's direction of motion d (docs/hybrid.md).
+  /// A segment without a table or with an unidentified friction is left additive (V.14).
+  /// Setup only (allocates). Throws InputError for a wrong count.
+  void set_capstan_friction(std::vector<statics::CapstanFriction> friction);
+  const std::vector<statics::CapstanFriction>& capstan_friction() const { return friction_; }
   /// The estimate before the force calibration (the last update).
   const Vec6& raw() const { return sws_.wrench.w; }
 
@@ -259,10 +273,14 @@ class IntrinsicWrenchSensor {
   IntrinsicSensingOptions options_;
   std::vector<const statics::UncertaintyTable*> tables_;
   std::vector<statics::MotionDirection> direction_;
+  std::vector<double> extreme_;  ///< furthest theta in the current direction (direction_band)
   statics::StaticsWorkspace sws_;
   VecX lambda_;
   Vec6 w_ = Vec6::Zero();
   const statics::UncertaintyTable* force_calibration_ = nullptr;
+  std::vector<statics::CapstanFriction> friction_;
+  bool any_friction_ = false;
+  VecX tau_model_, tau_eff_, lambda_other_, lambda_none_;
   Eigen::Matrix<double, 12, 1> cal_ = Eigen::Matrix<double, 12, 1>::Zero();
 };
 

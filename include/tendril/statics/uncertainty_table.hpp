@@ -50,6 +50,12 @@ class UncertaintyTable {
 
   /// Node (i over theta, j over delta) of a direction's table, num_values entries.
   Eigen::Map<const VecX> node(MotionDirection d, int i, int j) const;
+  /// Total bilinear weight of the samples a node received up to the last finish_samples()
+  /// (0: none, or a table loaded from a file).
+  double node_weight(MotionDirection d, int i, int j) const;
+  /// theta and delta of node (i, j) [rad].
+  double node_theta(int i) const { return grid_.theta_min + (grid_.theta_max - grid_.theta_min) * i / grid_.theta_cells; }
+  double node_delta(int j) const { return grid_.delta_min + (grid_.delta_max - grid_.delta_min) * j / grid_.delta_cells; }
   /// Sets a node; values has num_values entries. Throws InputError on a bad index or size.
   void set_node(MotionDirection d, int i, int j, const Eigen::Ref<const VecX>& values);
 
@@ -83,6 +89,7 @@ class UncertaintyTable {
   std::vector<double> values_;   ///< [direction][i][j][k]
   std::vector<double> sum_;      ///< sample accumulation, same layout
   std::vector<double> weight_;   ///< [direction][i][j]
+  std::vector<double> sampled_;  ///< weight of the finished samples, [direction][i][j]
 };
 
 /// Adds a sample of a segment stage from a whole-robot record: psi (n), theta_dot of that
@@ -90,6 +97,36 @@ class UncertaintyTable {
 void add_robot_sample(const model::Robot& robot, int stage, UncertaintyTable& table,
                       const Eigen::Ref<const VecX>& psi, double theta_dot,
                       const Eigen::Ref<const VecX>& tau_deviation);
+
+/// Capstan friction of a segment's actuation lines (Bajo 2013, Ch. V footnote 2; plant-model.md
+/// section 3): a line bent through phi carries tau_act = tau_robot e^{+-mu phi} at the load cell,
+/// + while the actuator drives the line (it moves the way its force acts), - while the robot
+/// drives it back. The exponent kappa = mu phi of a segment's lines is modelled as
+///   kappa(Theta) = c0 + c1 |Theta|,
+/// c0 the friction of the routing outside the robot (mu times its wrap angle) and c1 that of the
+/// disk holes (mu per radian of the segment's bend Theta = pi/2 - theta).
+struct CapstanFriction {
+  bool identified = false;
+  double c0 = 0.0;   ///< [-]
+  double c1 = 0.0;   ///< [1/rad]
+  int nodes = 0;     ///< node-line pairs the fit used
+  double rms = 0.0;  ///< fit residual of |tau_s - tau_b| [N]
+  double exponent(double theta) const;  ///< kappa at the segment's theta [rad]
+};
+
+/// Identifies the capstan friction of a segment from its two direction tables (the Ch. V
+/// free-space scan, V.14): at a node the sensed forces of the two directions are
+/// tau_d = tau_model + lambda_d = e^{s_d kappa} tau_r with s_b = -s_s (the lines slide the other
+/// way), so |tau_s - tau_b| = tanh(kappa) |tau_s + tau_b|. c0, c1 are fitted by least squares
+/// (Gauss-Newton on that relation) over the nodes sampled in both directions where
+/// |tau_s + tau_b| >= min_force and both directions have the same sign. tau_model is the
+/// free-space actuation force (V.11, w = 0) at psi_base with the node's theta, delta (psi_base
+/// empty: home). Throws InputError for a stage that is not the table's segment, or when fewer
+/// than 3 node-line pairs qualify.
+CapstanFriction identify_capstan_friction(const model::Robot& robot, int stage,
+                                          const UncertaintyTable& table,
+                                          const Eigen::Ref<const VecX>& psi_base = VecX(),
+                                          double min_force = 0.05);
 
 /// Writes the table's lambda for a segment stage at psi into that stage's slice of lambda (m);
 /// other entries are left alone. No allocation.

@@ -46,15 +46,23 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
       calibrate_uncertainty_table(robot, plant, scan, derive_seed(options.seed, 1000));
   res.metrics["calibration.samples"] = cal.samples;
   res.metrics["calibration.simulated_time_s"] = cal.simulated_time;
+  const statics::CapstanFriction capstan =
+      statics::identify_capstan_friction(robot, robot.stage_index("seg1"), cal.table, scan.psi_base);
+  res.metrics["friction.c0"] = capstan.c0;
+  res.metrics["friction.c1_per_rad"] = capstan.c1;
+  res.metrics["friction.fit_rms_n"] = capstan.rms;
+  res.metrics["friction.nodes"] = capstan.nodes;
 
   // Force calibration of the estimator against the tip force sensor on a stiffer calibration
   // block, at theta = 15, 25, ... 75 deg (between the trial configurations; beyond 75 deg the
-  // 75-degree fit holds), pressing along +x and +y (beyond the reference, docs/hybrid.md).
+  // 75-degree fit holds), pressing along +x and +y (beyond the reference, docs/hybrid.md). Only
+  // the *_force_calibrated_g columns use it; the checks are on the tables alone.
   ForceCalibrationOptions fco;
   for (int d = 15; d <= 75; d += 10) fco.thetas.push_back(d * kDeg);
   fco.directions = {Vec3::UnitX(), Vec3::UnitY()};
   fco.trial.psi0 = scan.psi_base;
   fco.trial.table = &cal.table;
+  fco.trial.capstan = capstan;
   fco.trial.plant = plant;
   const ForceCalibrationResult fcal = calibrate_force_estimator(robot, fco, derive_seed(options.seed, 2000));
   res.metrics["force_calibration.rms_before_g"] = fcal.rms_before / kGram;
@@ -71,6 +79,7 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   for (double th : {80.0, 60.0, 40.0}) grid.push_back({"y", th, 10.0});
 
   double sse_x = 0.0, sse_y = 0.0, rise_max = 0.0, over_max = 0.0, est_max = 0.0;
+  double cal_x = 0.0, cal_y = 0.0, trk_x = 0.0, trk_y = 0.0;
   int lost = 0, failures = 0;
   ReportPlot plot_y;
   plot_y.id = "force-step-y";
@@ -79,21 +88,32 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   ReportPlot plot_x;
   for (size_t i = 0; i < grid.size(); ++i) {
     const Row& g = grid[i];
+    const bool is_x = std::string(g.axis) == "x";
     ForceTrialOptions o;
     o.psi0 = scan.psi_base;
     o.psi0[robot.psi_index("seg1.theta")] = g.theta_deg * kDeg;
     o.psi0[robot.psi_index("seg1.delta")] = 0.0;
-    o.push_direction = std::string(g.axis) == "x" ? Vec3::UnitX() : Vec3::UnitY();
+    o.push_direction = is_x ? Vec3::UnitX() : Vec3::UnitY();
     o.force = g.force_g * kGram;
     o.table = &cal.table;
+    o.capstan = capstan;
     o.plant = plant;
     // K_f,p = 10 /s: the y rows at theta = 40 deg rise in 1.6 s with the default 6 /s (the model
     // underestimates the compliance in delta there); x rows stay without overshoot.
     o.hybrid.kp_force = 10.0;
-    // The same trial with the table only (V.14 as in the reference), then force-calibrated.
-    const ForceTrialResult r0 = run_force_trial(robot, o, derive_seed(options.seed, i));
-    o.force_calibration = &fcal.table;
+    // The lines stay stuck in their capstan band until theta has come back by about
+    // 2 sinh(kappa) |tau| c_a / r (0.9 deg for 1.5 N on a line at kappa = 0.12): without the
+    // band, load-cell noise flips the direction, the friction factor with it, and the loop
+    // chatters (contact lost at 40 deg, 5 g). 0.3 and 1 deg give the same figures.
+    o.sensing.direction_band = 0.5 * kDeg;
+    // The trial with the tables and the friction identified from them (the figures of the
+    // checks), the same at the tracked configuration, and with the force calibration added.
     const ForceTrialResult r = run_force_trial(robot, o, derive_seed(options.seed, i));
+    o.estimator_configuration = EstimatorConfiguration::kTracked;
+    const ForceTrialResult rt = run_force_trial(robot, o, derive_seed(options.seed, i));
+    o.estimator_configuration = EstimatorConfiguration::kCommanded;
+    o.force_calibration = &fcal.table;
+    const ForceTrialResult rc = run_force_trial(robot, o, derive_seed(options.seed, i));
     const double sse_g = r.sse / kGram, est_g = r.estimate_error / kGram;
     ExperimentRow row;
     row.add("axis", g.axis)
@@ -106,15 +126,15 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
         .add("steady_force_g", r.steady_true / kGram)
         .add("steady_estimate_g", r.steady_est / kGram)
         .add("contact_lost", r.contact_lost ? 1.0 : 0.0)
-        .add("sse_table_only_g", r0.sse / kGram)
-        .add("estimate_error_table_only_g", r0.estimate_error / kGram);
+        .add("sse_tracked_g", rt.sse / kGram)
+        .add("estimate_error_tracked_g", rt.estimate_error / kGram)
+        .add("sse_force_calibrated_g", rc.sse / kGram)
+        .add("estimate_error_force_calibrated_g", rc.estimate_error / kGram);
     res.rows.push_back(std::move(row));
     options.report_progress(static_cast<int>(i) + 1, static_cast<int>(grid.size()));
-    if (std::string(g.axis) == "x") {
-      sse_x = std::max(sse_x, sse_g);
-    } else {
-      sse_y = std::max(sse_y, sse_g);
-    }
+    (is_x ? sse_x : sse_y) = std::max(is_x ? sse_x : sse_y, sse_g);
+    (is_x ? trk_x : trk_y) = std::max(is_x ? trk_x : trk_y, rt.sse / kGram);
+    (is_x ? cal_x : cal_y) = std::max(is_x ? cal_x : cal_y, rc.sse / kGram);
     rise_max = std::max(rise_max, r.rise_time);
     over_max = std::max(over_max, r.overshoot);
     est_max = std::max(est_max, est_g);
@@ -150,6 +170,10 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   res.metrics["force.overshoot_max"] = over_max;
   res.metrics["force.estimate_error_max_g"] = est_max;
   res.metrics["force.contact_lost_trials"] = lost;
+  res.metrics["force.tracked.x.sse_max_g"] = trk_x;
+  res.metrics["force.tracked.y.sse_max_g"] = trk_y;
+  res.metrics["force.force_calibrated.x.sse_max_g"] = cal_x;
+  res.metrics["force.force_calibrated.y.sse_max_g"] = cal_y;
   res.metrics["plant.failures"] = failures;
   add_check(res, "force.x.sse_max_g", "<=", 1.0);
   add_check(res, "force.y.sse_max_g", "<=", 2.0);
@@ -157,8 +181,8 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   add_check(res, "force.overshoot_max", "<=", 0.3);
   add_check(res, "force.contact_lost_trials", "==", 0.0);
   res.notes.push_back("probe1seg against a silicone block of 300 N/m; plant defaults (line friction 0.1 over 45 deg, line compliance, load-cell noise 0.05 N)");
-  res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables");
-  res.notes.push_back("force gain K_f,p = 10 /s, no integral term; estimator force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg); the *_table_only_g columns give the same trials with the table alone");
+  res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables; the lines' capstan friction identified from the two tables (friction.c0, friction.c1_per_rad) takes the load increment back to the robot side");
+  res.notes.push_back("force gain K_f,p = 10 /s, no integral term; checks on the tables alone at the commanded configuration; *_tracked_g: the estimator at the EM-tracked configuration (III.9-III.11); *_force_calibrated_g: the estimator also force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg)");
   res.notes.push_back("sse: |mean true contact force over the last second - reference|; rise time 10 % to 90 % of the true force");
   res.trials = static_cast<int>(grid.size());
   return res;
