@@ -60,7 +60,7 @@ void sensing_bajo3seg_smd_update(benchmark::State& state) {
 BENCHMARK(sensing_bajo3seg_smd_update)->Name("sensing.bajo3seg.smd_update");
 
 // Algorithm 5 over d0 ... d7 with the sigma refinement, 0.5 s window at 125 Hz (63 samples).
-void sensing_bajo3seg_contact_estimate(benchmark::State& state) {
+void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::ContactFrame frame) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
   const SegmentSamples s = segment2_samples(robot);
   sensing::SegmentSmd smd(0.049, sensing::SmdOptions{});
@@ -74,6 +74,7 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state) {
   }
   const double theta_c = s.theta[static_cast<size_t>(2.5 * 125)], delta_c = s.delta[static_cast<size_t>(2.5 * 125)];
   sensing::ContactLocationOptions opts;
+  opts.frame = frame;
   sensing::ContactEstimate est;
   const std::uint64_t before = testing::allocation_count();
   for (auto _ : state) {
@@ -83,6 +84,13 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state) {
   bench::report_allocations(state, testing::allocation_count() - before);
   state.counters["window"] = static_cast<double>(window.size());
 }
-BENCHMARK(sensing_bajo3seg_contact_estimate)->Name("sensing.bajo3seg.contact_estimate");
+// Default: both contact models searched (kAuto); the A2 and world-fixed models alone for
+// comparison under the same load.
+BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, auto, sensing::ContactFrame::kAuto)
+    ->Name("sensing.bajo3seg.contact_estimate");
+BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, base, sensing::ContactFrame::kBase)
+    ->Name("sensing.bajo3seg.contact_estimate_base");
+BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, world, sensing::ContactFrame::kWorld)
+    ->Name("sensing.bajo3seg.contact_estimate_world");
 
 }  // namespace

@@ -102,18 +102,20 @@ struct GuessedContact {
       slides = true;
     }
   }
-  Vec3 isa(const ContactSample& s) const {
+  // cd, sd: cos and sin of the sample's commanded delta (the same for every guess).
+  Vec3 isa(const ContactSample& s, double cd, double sd) const {
     Vec3 p, v, w;
-    twist(s, p, v, w);
+    twist(s, cd, sd, p, v, w);
     return screw_axis(p, v, w).r;  // r = 0 when the command is at rest
   }
   // End-disk origin p, its velocity v and angular velocity w relative to B, in B.
   // R_BG: the end disk's orientation too, when set (tests).
-  void twist(const ContactSample& s, Vec3& p, Vec3& v, Vec3& w, Mat3* R_BG = nullptr) const {
+  void twist(const ContactSample& s, double cd, double sd, Vec3& p, Vec3& v, Vec3& w,
+             Mat3* R_BG = nullptr) const {
     Pose X;
     Mat62 J;
     if (free) {
-      kinematics::segment_pose_jacobian(L_rem, s.theta, s.delta, X, J);
+      kinematics::segment_pose_jacobian(L_rem, s.theta, cd, sd, X, J);
       if (R_BG != nullptr) *R_BG = X.R;
       p = X.p;
       v.noalias() = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
@@ -121,7 +123,7 @@ struct GuessedContact {
     } else if (!world) {
       // The remainder bends by beta_rem = (theta_0 - theta) - beta_sigma (constrained.hpp).
       const double beta_rem = (model::kTheta0 - s.theta) - beta_sigma;
-      kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_rem, s.delta, X, J);
+      kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_rem, cd, sd, X, J);
       p.noalias() = X_BC.R * X.p;
       p += X_BC.p;
       if (R_BG != nullptr) *R_BG = X_BC.R * X.R;
@@ -130,12 +132,13 @@ struct GuessedContact {
       v.noalias() = X_BC.R * v_C;
       w.noalias() = X_BC.R * w_C;
     } else {
-      world_twist(s, p, v, w, R_BG);
+      world_twist(s, cd, sd, p, v, w, R_BG);
     }
   }
   // kWorld (contact_location.hpp): the proximal arc through q = R_MB^T (P - p_MB), the
   // remainder from the bend vectors, the two twists composed.
-  void world_twist(const ContactSample& s, Vec3& p, Vec3& v, Vec3& w, Mat3* R_BG) const {
+  void world_twist(const ContactSample& s, double c, double sn, Vec3& p, Vec3& v, Vec3& w,
+                   Mat3* R_BG) const {
     // The contact point in M and its velocity: fixed (kWorld), or (kNormal) carried with the
     // base as under A2, P_A2 = X_MB p_arc, except along the push direction n.
     Vec3 P = P_M, P_dot = Vec3::Zero();
@@ -145,7 +148,7 @@ struct GuessedContact {
       Pose X_f;
       Mat62 J_f;
       const double frac = sigma / L_tot;
-      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), s.delta, X_f, J_f);
+      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), c, sn, X_f, J_f);
       const Vec3 arm = s.R_MB * X_f.p;
       const Vec3 P_f = s.p_MB + arm;
       const Vec3 v_f = J_f.col(0).head<3>() * (s.theta_dot * frac) + J_f.col(1).head<3>() * s.delta_dot;
@@ -182,7 +185,7 @@ struct GuessedContact {
       return;
     }
     // Remainder: u_r = u - u_p with u = beta (cos delta, sin delta), beta = theta_0 - theta.
-    const double beta = model::kTheta0 - s.theta, c = std::cos(s.delta), sn = std::sin(s.delta);
+    const double beta = model::kTheta0 - s.theta;
     const Vec2 u(beta * c, beta * sn);
     const Vec2 u_dot = -s.theta_dot * Vec2(c, sn) + beta * s.delta_dot * Vec2(-sn, c);
     const Vec2 u_p(beta_p * c_p, beta_p * s_p);
@@ -217,12 +220,23 @@ struct Cost {
   double mean_mu2 = 0.0;  // mean |r - r_bar|^2
 };
 
+// cos and sin of every window sample's delta, computed once for all guesses (windows longer
+// than the cache compute them per guess).
+constexpr size_t kTrigCache = kSmdHistory;
+struct Trig {
+  std::array<double, kTrigCache> c{}, s{};
+  bool cached = false;
+};
+
 Cost cost_at(double L, double sigma, const ContactSample& at, ContactFrame frame,
-             std::span<const ContactSample> window) {
+             std::span<const ContactSample> window, const Trig& trig) {
   Cost c;
   const GuessedContact model(L, sigma, at, frame);
-  for (const ContactSample& s : window) {
-    const double e2 = (model.isa(s) - s.r_sensed).squaredNorm();
+  for (size_t i = 0; i < window.size(); ++i) {
+    const ContactSample& s = window[i];
+    const double cd = trig.cached ? trig.c[i] : std::cos(s.delta);
+    const double sd = trig.cached ? trig.s[i] : std::sin(s.delta);
+    const double e2 = (model.isa(s, cd, sd) - s.r_sensed).squaredNorm();
     c.mean_mu += std::sqrt(e2);
     c.mean_mu2 += e2;
   }
@@ -239,7 +253,7 @@ Vec3 contact_model_isa(double L, double sigma, const ContactSample& at_contact,
   const GuessedContact model(L, sigma, at_contact, frame);
   Vec3 p_, v_, w_;
   Mat3 R_;
-  model.twist(s, p_, v_, w_, &R_);
+  model.twist(s, std::cos(s.delta), std::sin(s.delta), p_, v_, w_, &R_);
   if (X_BG != nullptr) {
     X_BG->R = R_;
     X_BG->p = p_;
@@ -267,6 +281,14 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
   out.samples = static_cast<int>(window.size());
   out.frame = options.frame;
   if (out.samples < options.min_samples || !(L > 0.0)) return;
+  Trig trig;
+  if (window.size() <= kTrigCache) {
+    for (size_t i = 0; i < window.size(); ++i) {
+      trig.c[i] = std::cos(window[i].delta);
+      trig.s[i] = std::sin(window[i].delta);
+    }
+    trig.cached = true;
+  }
 
   // Algorithm 5: mean SMD per guessed disk, for each candidate model (kAuto: both the base-frame
   // and the world-fixed contact; d0, the free segment, is the same in both). The model whose
@@ -286,7 +308,7 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
         mu2[0] = mean_mu2[0];
         continue;
       }
-      const Cost c = cost_at(L, L * j / N, at, frame, window);
+      const Cost c = cost_at(L, L * j / N, at, frame, window, trig);
       mu[i] = c.mean_mu;
       mu2[i] = c.mean_mu2;
       if (c.mean_mu < mu[static_cast<size_t>(b)]) b = j;
@@ -337,7 +359,7 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
     x_v = std::clamp(x_v, lo, hi);
     const int i_best = static_cast<int>(std::min_element(js, js + 3) - js);
     const bool converged = std::abs(x_v - xs[i_best]) < 1e-6 * L;
-    const Cost c = cost_at(L, x_v, at, frame, window);
+    const Cost c = cost_at(L, x_v, at, frame, window, trig);
     if (c.mean_mu2 < j_min || it == 0) {
       sigma = x_v;
       j_min = c.mean_mu2;
