@@ -12,7 +12,7 @@ namespace {
 using namespace tendril;
 
 // One force-loop tick of probe1seg pressing along x (Fig. V.2): the intrinsic wrench estimate
-// from the load cells with the look-up table (V.14-V.20), the motion branch (V.6), the PI force
+// from the load cells with the look-up table and the lines' capstan friction (V.14-V.20), the motion branch (V.6), the PI force
 // branch through K_psi (V.7-V.8), the merge and resolved rates (V.9-V.10), and q(Psi) with the
 // compensation of V.11-V.13.
 void control_probe1seg_hybrid_tick(benchmark::State& state) {
@@ -24,7 +24,14 @@ void control_probe1seg_hybrid_tick(benchmark::State& state) {
   w[0] = -0.098;  // 10 g: the environment pushes back along -x
   const VecX tau = statics::actuation_forces(robot, sws, psi, w);
   statics::UncertaintyTable table(statics::UncertaintyGrid{}, 3, "seg1");
-  control::IntrinsicWrenchSensor sensor(robot, control::IntrinsicSensingOptions{}, {&table});
+  control::IntrinsicSensingOptions so;
+  so.direction_band = 0.0087;  // 0.5 deg, as the force-regulation experiment
+  control::IntrinsicWrenchSensor sensor(robot, so, {&table});
+  statics::CapstanFriction friction;  // the lines' friction on the load increment (as identified)
+  friction.identified = true;
+  friction.c0 = 0.1;
+  friction.c1 = 0.02;
+  sensor.set_capstan_friction({friction});
   control::HybridController hc(robot, control::HybridOptions{});
   hc.reset(psi);
   const control::ContactDescription contact = control::point_contact(Vec3(-1.0, 0.0, 0.0));
