@@ -43,7 +43,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     const model::Stage& st = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]);
     const double L = st.segment.length;
     const int intervals = st.segment.disks - 1;
-    int total = 0, exact = 0, within1 = 0;
+    int total = 0, exact = 0, within1 = 0, world = 0;
     std::vector<double> err;
     for (int d = first_disk; d <= std::min(last_disk, intervals); ++d) {
       for (int i = 0; i < n; ++i) {
@@ -74,7 +74,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
           exact += e.disk == disk_true;
           within1 += std::abs(e.disk - disk_true) <= 1;
           err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
+          world += e.frame == sensing::ContactFrame::kWorld;
           row.add("estimate", disk_name(e.disk))
+              .add("model", sensing::contact_frame_name(e.frame))
               .add("sigma_est_mm", e.sigma * 1e3)
               .add("sigma_std_mm", e.sigma_std * 1e3)
               .add("disk_error", static_cast<double>(e.disk - disk_true));
@@ -90,6 +92,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     res.metrics["sigma_error_frac.median." + st.name] = quantile(err, 0.5);
     res.metrics["sigma_error_frac.p90." + st.name] = quantile(err, 0.9);
     res.metrics["located_rate." + st.name] = total > 0 ? static_cast<double>(err.size()) / total : kNaN;
+    // Located trials whose estimate came from the world-fixed contact model (kAuto's choice).
+    res.metrics["world_model_rate." + st.name] =
+        err.empty() ? kNaN : static_cast<double>(world) / static_cast<double>(err.size());
   }
   options.report_progress(total, total);
   for (int k = 0; k < std::min(nseg, 2); ++k) {
@@ -99,7 +104,8 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   }
   res.notes.push_back("mean SMD per guessed disk d0 ... d7 in mm (columns d0 ... d7), as Tables IV.1-IV.3; the "
                       "true disk is the one nearest the plant's first contact; a trial that is not detected "
-                      "or not located counts as a miss");
+                      "or not located counts as a miss; model: the contact model of the estimate (base: A2, world: "
+                      "fixed in the tracker frame; docs/sensing.md)");
   return res;
 }
 
