@@ -44,6 +44,9 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.epsilon_floor = c.epsilon_floor;
   o.smd.epsilon_gain = c.epsilon_gain;
   o.smd.baseline_time = c.baseline_time;
+  o.smd.cusum_drift = c.cusum_drift;
+  o.smd.cusum_limit = c.cusum_limit;
+  o.distal_explains_s = c.distal_explains_s;
   // The sensor's data sheet: what the scenario's tracker claims (plant-model.md §3.1).
   const TrackerSpec& t = sc.plant.tracker;
   o.smd.tracker.jitter_position = t.jitter_position_rms;

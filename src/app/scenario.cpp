@@ -121,7 +121,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing", {"collision"}},
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
-        "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "locate", "reaction",
+        "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
+        "distal_explains_s", "locate", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd", {"xi_floor", "friction_fraction", "alpha", "window_q"}},
   };
@@ -952,6 +953,13 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
   if (const auto x = cm.optional("stop_affected")) o.stop_affected = read_bool(c, *x);
   if (const auto x = cm.optional("rearm_s")) o.rearm_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("cusum_drift")) {
+    o.cusum_drift = read_si(c, *x, Sign::kPositive);
+    if (!(o.cusum_drift < 1.0)) fail(c, *x, "must be below 1 (a fraction of epsilon)");
+  }
+  if (const auto x = cm.optional("cusum_limit")) o.cusum_limit = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("distal_explains_s"))
+    o.distal_explains_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("reaction")) {
     const std::string r = read_choice(c, *x, "reaction", {"none", "stop_segments", "hold"});
     if (reaction_given && r != k.reaction) {
@@ -1731,6 +1739,9 @@ std::string scenario_to_yaml(const Scenario& s) {
   kv(e, "locate", cs.locate);
   kv(e, "stop_affected", cs.stop_affected);
   kn(e, "rearm_s", cs.rearm_s);
+  kn(e, "cusum_drift", cs.cusum_drift);
+  kn(e, "cusum_limit", cs.cusum_limit);
+  kn(e, "distal_explains_s", cs.distal_explains_s);
   e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
   kn(e, "xi_floor", cs.jfd_xi_floor);
   kn(e, "friction_fraction", cs.jfd_friction_fraction);

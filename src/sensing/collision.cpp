@@ -162,11 +162,13 @@ void CollisionDetector::combine(int k, double t) {
   c.collision = true;
   c.time = t;
   push_event(t, k, CollisionEventKind::kCollision, 0.0);
-  // Detection order: a more distal segment detected clearly earlier explains this one.
+  // Detection order: a more distal segment detected clearly earlier explains this one; with
+  // distal_explains_s > 0 (a distal contact deflects the proximal segments) also one detected
+  // at the same time (within order_tie_s), as one detected shortly after does.
   bool explained = false;
   for (int j = k + 1; j < num_segments(); ++j) {
     const SegmentCollision& d = segments_[static_cast<size_t>(j)];
-    if (d.collision && d.time < t - options_.order_tie_s) explained = true;
+    if (d.collision && (d.time < t - options_.order_tie_s || options_.distal_explains_s > 0.0)) explained = true;
   }
   c.role = explained ? SegmentRole::kAffected : SegmentRole::kContact;
   roles_[static_cast<size_t>(k)] = c.role;

@@ -1,5 +1,6 @@
 #include "tendril/sensing/smd.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tendril/model/error.hpp"
@@ -44,6 +45,8 @@ bool SmdOptions::is_valid(std::string* why) const {
     return fail(why, "baseline_gate: must be in (0, 1]");
   }
   if (!non_negative(baseline_prior_s)) return fail(why, "baseline_prior_s: must be >= 0");
+  if (!(cusum_drift > 0.0) || !(cusum_drift < 1.0)) return fail(why, "cusum_drift: must be in (0, 1)");
+  if (!non_negative(cusum_limit)) return fail(why, "cusum_limit: must be >= 0 (0: off)");
   return true;
 }
 
@@ -74,6 +77,7 @@ void SegmentSmd::rearm() {
   state_.detected = false;
   state_.counter = 0;
   state_.window_open = false;
+  state_.cusum = 0.0;
 }
 
 void SegmentSmd::set_state(const State& s) { state_ = s; }
@@ -130,6 +134,18 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
   out_.epsilon = out_.enabled ? threshold(p, v, w, model.r) : 0.0;
   out_.above = out_.enabled && out_.mu_b > out_.epsilon;  // IV.16
 
+  // CUSUM of the normalised deviation over the enabled samples.
+  if (out_.enabled && out_.epsilon > 0.0) {
+    if (s.cusum == 0.0) s.cusum_start_index = s.samples;
+    s.cusum = std::max(0.0, s.cusum + std::min(out_.mu_b / out_.epsilon, 4.0) - options_.cusum_drift);
+  } else {
+    s.cusum = 0.0;
+  }
+  out_.cusum = s.cusum;
+  const bool cusum_fires = options_.cusum_limit > 0.0 && s.cusum >= options_.cusum_limit;
+
+  const bool was_open = s.window_open;
+
   // Algorithm 4 with the window of IV.17.
   if (out_.above) {
     ++s.counter;
@@ -163,6 +179,15 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
       if (size > cap) innovation *= cap / size;
       s.baseline += (weight / s.baseline_weight) * innovation;
     }
+  }
+
+  if (cusum_fires && !s.detected) {
+    s.detected = true;
+    s.detect_time = t;
+    s.detect_sample_time = out_.t;
+    // Contact location starts from IV.17's window if it was open, else where S left 0.
+    if (!was_open) s.window_start_index = s.cusum_start_index;
+    out_.detected_now = true;
   }
 
   SmdHistorySample& h = s.history[static_cast<size_t>(s.samples % kSmdHistory)];

@@ -51,6 +51,7 @@ TEST(CollisionTrialOnThePlant, FreeMotionRaisesNoAlarmWithTheDefaultTracker) {
     EXPECT_FALSE(o.segments[k].detection.collision) << "segment " << k + 1;
     EXPECT_GT(o.segments[k].max_ratio, 0.1);  // the detector ran
     EXPECT_LT(o.segments[k].max_ratio, 1.0);
+    EXPECT_LT(o.segments[k].max_cusum, sensing::SmdOptions{}.cusum_limit);  // the CUSUM's margin
   }
 }
 
@@ -109,6 +110,32 @@ TEST(CollisionStatsExperiment, RejectsOverridesOtherThanTheTracker) {
   }
   o.overrides = {"plant.tracker.jitter_position_rms=-1"};
   EXPECT_THROW(run_experiment("collision-stats", o), InputError);
+}
+
+TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) {
+  ExperimentOptions o;
+  o.overrides = {"sensing.collision.cusum_drift=0.8", "sensing.collision.cusum_limit=3",
+                 "sensing.collision.detectors=either", "plant.tracker.jitter_position_rms=0.0005"};
+  const sensing::CollisionOptions d = experiments::detector_from_overrides(o);
+  EXPECT_EQ(d.smd.cusum_drift, 0.8);
+  EXPECT_EQ(d.smd.cusum_limit, 3.0);
+  EXPECT_EQ(d.combination, sensing::DetectorCombination::kEither);
+  EXPECT_EQ(d.smd.tracker.jitter_position, 0.0005);  // the error model follows the tracker
+  for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1"}) {
+    o.overrides = {bad};
+    try {
+      experiments::detector_from_overrides(o);
+      ADD_FAILURE() << bad << ": no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(bad).substr(18, 11)), std::string::npos) << e.what();
+    }
+  }
+  o.overrides = {"sensing.collision.cusum_limit=0"};
+  o.trials = 1;
+  o.quiet = true;
+  o.write_files = false;
+  // contact-estimation takes the tracker's keys only
+  EXPECT_THROW(run_experiment("contact-estimation", o), InputError);
 }
 
 TEST(ContactEstimationExperiment, OneTrialPerDiskGivesTheTableOfMeanSmdPerGuessedDisk) {

@@ -96,6 +96,36 @@ TEST(ScrewMotionDeviation, UpdateDoesNotAllocate) {
   EXPECT_EQ(scope.count(), 0u);
 }
 
+TEST(ScrewMotionDeviation, CusumSumsTheNormalisedDeviationAndRearmClearsIt) {
+  // A segment held still while the command moves: mu_b / epsilon is large once the filter
+  // window holds the held samples; S grows by min(ratio, 4) - k per enabled sample.
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  SmdOptions o;
+  o.window_q = 1000;  // IV.17 out of the way
+  SegmentSmd smd(0.05, o);
+  const Pose X_held = run.base[300][0].inverse() * run.end[300][0];
+  double S = 0.0;
+  bool detected = false;
+  size_t at = 0;
+  for (size_t i = 0; i < run.t.size() && !detected; ++i) {
+    const Pose X = i < 300 ? Pose(run.base[i][0].inverse() * run.end[i][0]) : X_held;
+    const SmdSample& s = smd.update(run.t[i], X, run.psi[i][0], run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    if (s.valid && s.enabled && s.epsilon > 0.0) {
+      S = std::max(0.0, S + std::min(s.mu_b / s.epsilon, 4.0) - o.cusum_drift);
+      EXPECT_NEAR(s.cusum, S, 1e-9) << i;
+    }
+    detected = s.detected_now;
+    at = i;
+  }
+  ASSERT_TRUE(detected);
+  EXPECT_GE(S, o.cusum_limit);
+  EXPECT_GT(at, 300u);
+  EXPECT_LT(run.t[at] - run.t[300], 0.6);  // the lag of the filter and a few samples
+  smd.rearm();
+  EXPECT_EQ(smd.state().cusum, 0.0);
+  EXPECT_FALSE(smd.state().detected);
+}
+
 TEST(SmdOptions, RejectsBadValuesNamingTheField) {
   std::string why;
   SmdOptions o;
@@ -109,6 +139,14 @@ TEST(SmdOptions, RejectsBadValuesNamingTheField) {
   EXPECT_NE(why.find("window_q"), std::string::npos);
   EXPECT_THROW(SegmentSmd(0.05, o), InputError);
   EXPECT_THROW(SegmentSmd(-1.0, SmdOptions{}), InputError);
+  o = SmdOptions{};
+  o.cusum_drift = 1.0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("cusum_drift"), std::string::npos);
+  o = SmdOptions{};
+  o.cusum_limit = -1.0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("cusum_limit"), std::string::npos);
 }
 
 }  // namespace

@@ -220,6 +220,9 @@ struct CollisionSpec {
   double epsilon_gain = 3.5;        ///< adaptive: multiplier of the propagated jitter RMS
   double zeta = 0.0;                ///< gate on the model |w| [rad/s]; 0: the IV.15 bound
   double baseline_time = 2.0;       ///< forgetting time of the SMD bias baseline [s]; 0: off
+  double cusum_drift = 0.7;         ///< k of the SMD's CUSUM on mu_b / epsilon, in (0, 1)
+  double cusum_limit = 6.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
+  double distal_explains_s = 0.6;   ///< a distal detection this soon explains a proximal one [s]
   bool locate = true;               ///< Algorithm 5 on segments in contact
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.

@@ -17,7 +17,9 @@
 // plant a rigid obstacle on segment 2 bends segment 1 about as much as segment 2, and segment
 // 1's threshold is lower): a segment detected at most distal_explains_s after a more proximal
 // one that is still kContact turns that proximal segment into kAffected (event "affected").
-// Proximal-first multiple contacts further apart than that stay "all contact".
+// Proximal-first multiple contacts further apart than that stay "all contact". With
+// distal_explains_s > 0 a proximal segment detected within order_tie_s after a distal one is
+// kAffected too (without it, a tie reads as two contacts).
 
 #include <span>
 #include <string>

@@ -26,6 +26,14 @@
 // Gate (IV.15): detection runs only while the model's |w| > zeta; zeta = 0 selects the bound
 // alpha * eps_s * f_s * g with eps_s the per-axis angular jitter of the relative pose and g the
 // filter's slope gain (g = sqrt(2) for the reference's two-point difference).
+//
+// CUSUM (cusum_limit > 0; not in the reference). IV.17 needs Q consecutive samples above
+// epsilon: a contact whose deviation hovers about epsilon (a contact near the base disk, slow
+// motion) resets the count at every noisy dip and is never detected. The normalised deviation
+// also feeds a one-sided CUSUM over the enabled samples,
+//   S <- max(0, S + min(mu_b / epsilon, 4) - cusum_drift),   detection when S >= cusum_limit,
+// which adds the evidence of samples between cusum_drift * epsilon and epsilon. Either rule
+// detects; cusum_limit = 0 leaves IV.17 alone.
 
 #include <array>
 #include <string>
@@ -59,6 +67,8 @@ struct SmdOptions {
   double baseline_time = 2.0;      ///< forgetting time of the bias baseline [s]; 0: off
   double baseline_gate = 0.5;      ///< innovations of the baseline clipped to gate * epsilon
   double baseline_prior_s = 0.25;  ///< weight of the prior b = 0: samples at 0.1 rad/s [s]
+  double cusum_drift = 0.7;        ///< k of the CUSUM on mu_b / epsilon (< 1)
+  double cusum_limit = 6.0;        ///< h of the CUSUM [samples x ratio]; 0: off (IV.17 only)
   TrackerErrorModel tracker;
 
   bool is_valid(std::string* why) const;
@@ -93,6 +103,7 @@ struct SmdSample {
   Vec3 r_model = Vec3::Zero(), r_sensed = Vec3::Zero();
   bool above = false;        ///< F(t) of IV.16 (the tested deviation above epsilon, enabled)
   bool detected_now = false; ///< IV.17 reached at this sample
+  double cusum = 0.0;        ///< S of the CUSUM after this sample
 };
 
 /// Everything the detector of one segment keeps; plain data, copyable.
@@ -108,6 +119,8 @@ struct SmdState {
   double detect_time = 0.0;         ///< instant of detection: current time, lag included [s]
   double detect_sample_time = 0.0;  ///< instant of the sample that completed IV.17 [s]
   long samples = 0;                 ///< history samples written (monotonic)
+  double cusum = 0.0;               ///< S of the CUSUM
+  long cusum_start_index = 0;       ///< history sample where S last left 0
   std::array<SmdHistorySample, kSmdHistory> history{};
 };
 
@@ -126,7 +139,7 @@ class SegmentSmd {
   const SmdSample& update(double t, const Pose& X_BG, double theta, double delta,
                           double theta_dot, double delta_dot);
 
-  /// Clears a latched detection (the window and baseline stay).
+  /// Clears a latched detection and the CUSUM (the window and baseline stay).
   void rearm();
   void reset();
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "collision_monitor.hpp"
 #include "tendril/app/scenario.hpp"
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/kinematics/segment.hpp"
@@ -159,10 +160,12 @@ bool add_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, d
   return false;
 }
 
-sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options) {
+sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys) {
   for (const std::string& o : options.overrides) {
-    if (o.rfind("plant.tracker.", 0) != 0) {
-      throw InputError("--set " + o + ": this experiment takes only plant.tracker.* overrides (SI units)");
+    if (o.rfind("plant.tracker.", 0) != 0 && !(detector_keys && o.rfind("sensing.collision.", 0) == 0)) {
+      throw InputError("--set " + o + ": this experiment takes only plant.tracker.*" +
+                       std::string(detector_keys ? " and sensing.collision.*" : "") +
+                       " overrides (SI units)");
     }
   }
   const Scenario sc = load_scenario_yaml("name: collision-trial\nrobot: bajo3seg\n", "collision trial", ".",
@@ -179,6 +182,13 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options) {
   o.dropout_probability = t.dropout_rate;
   o.five_dof = t.five_dof;
   return o;
+}
+
+sensing::CollisionOptions detector_from_overrides(const ExperimentOptions& options) {
+  tracker_from_overrides(options, true);  // the keys' check
+  const Scenario sc = load_scenario_yaml("name: collision-trial\nrobot: bajo3seg\n", "collision trial", ".",
+                                         options.overrides);
+  return collision_options(sc);
 }
 
 sensing::TrackerErrorModel tracker_error_model(const sim::TrackerOptions& tracker) {
@@ -212,6 +222,9 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
   const int n = robot.num_psi();
   const double dt = 1.0 / po.servo.rate;
   const int div = std::max(1, static_cast<int>(std::lround(po.servo.rate / po.tracker.rate)));
+  const bool feed_jfd = spec.detector.combination != sensing::DetectorCombination::kSmd;
+  const int div_force = std::max(1, static_cast<int>(std::lround(po.servo.rate / spec.force_rate)));
+  VecX effort = VecX::Zero(robot.num_q());
 
   VecX psi(n), psi_dot(n);
   VecX eps = VecX::Zero(robot.num_q());
@@ -256,6 +269,23 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
         out.first_contact_time = t + dt;
       }
     }
+    if (feed_jfd && (k + 1) % div_force == 0) {
+      // A load-cell sample (as the runner's collision monitor: tension positive on the hal,
+      // push positive in the statics layer), with the command and model forces of its instant.
+      math::quintic(spec.psi_from, spec.psi_to, 0.0, spec.duration, t + dt, psi, psi_dot);
+      plant.joint_efforts(effort);
+      effort = -effort;
+      const MatX& J = kinematics::joint_jacobian(robot, ws, psi);
+      const VecX& tau_model = statics::actuation_forces(robot, sws, psi, Vec6::Zero());
+      det.update_forces(t + dt, J, effort, tau_model);
+      for (int s = 0; s < nseg; ++s) {
+        const sensing::JfdSegment& j = det.jfd().state().segments[static_cast<size_t>(s)];
+        if (j.xi > 0.0) {
+          double& r = out.segments[static_cast<size_t>(s)].max_jfd_ratio;
+          r = std::max(r, j.chi / j.xi);
+        }
+      }
+    }
     if ((k + 1) % div != 0) continue;
     // A tracker sample: the command of its instant, base and end disk readings per segment.
     const double ts = t + dt;
@@ -274,6 +304,8 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
         double& r = out.segments[static_cast<size_t>(s)].max_ratio;
         r = std::max(r, m.mu_b / m.epsilon);
       }
+      double& c = out.segments[static_cast<size_t>(s)].max_cusum;
+      c = std::max(c, m.cusum);
     }
   }
   det.finish(spec.t_end);

@@ -30,6 +30,7 @@ struct CollisionTrialSpec {
   sim::TrackerOptions tracker;
   std::uint64_t seed = 1;    ///< plant noise (the tracker's installation is tracker.installation_seed)
   sensing::CollisionOptions detector;
+  double force_rate = 200.0;  ///< load-cell samples to the JFD [Hz] (when the combination uses it)
 };
 
 struct CollisionTrialOutcome {
@@ -39,6 +40,8 @@ struct CollisionTrialOutcome {
     double contact_sigma = 0.0;   ///< its arc length [m]
     sensing::SegmentCollision detection;
     double max_ratio = 0.0;       ///< largest mu_b / epsilon over the enabled samples
+    double max_cusum = 0.0;       ///< largest CUSUM S of the SMD
+    double max_jfd_ratio = 0.0;   ///< largest chi / xi of the JFD (when it is fed)
   };
   std::vector<Segment> segments;
   std::vector<sensing::CollisionEvent> events;
@@ -47,7 +50,8 @@ struct CollisionTrialOutcome {
   int plant_failures = 0;
 };
 
-/// Runs one trial on a copy of the plant of `robot` (SMD only; the JFD is not fed).
+/// Runs one trial on a copy of the plant of `robot`; the JFD is fed only when
+/// spec.detector.combination uses it.
 CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const CollisionTrialSpec& spec);
 
 /// Psi_d(t) of the spec's quintic.
@@ -92,8 +96,14 @@ bool add_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, d
                  CollisionTrialSpec& spec);
 
 /// Tracker options from the experiment's `--set` overrides, read as those of a bajo3seg
-/// scenario (`plant.tracker.*`, SI units; other keys are rejected), with a random installation.
-sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options);
+/// scenario (`plant.tracker.*`, SI units; with `detector_keys` also `sensing.collision.*`;
+/// other keys are rejected), with a random installation.
+sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys = false);
+
+/// The detector's options from the same overrides: those of a bajo3seg scenario's
+/// `sensing.collision` section (collision_options(), as the runner's monitor), whose tracker
+/// error model follows `plant.tracker.*`. Throws InputError naming a bad key or value.
+sensing::CollisionOptions detector_from_overrides(const ExperimentOptions& options);
 
 /// The detector's error model of the tracker (SmdOptions::tracker: IV.15 gate, adaptive
 /// threshold) for the plant's tracker options: the detector knows its sensor's jitter and bias.

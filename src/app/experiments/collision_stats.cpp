@@ -38,6 +38,18 @@ std::string detections_text(const model::Robot& robot, const CollisionTrialOutco
   return s.empty() ? "none" : s;
 }
 
+// Which detectors fired on each segment: "seg1:smd seg2:smd:jfd".
+std::string detected_by_text(const model::Robot& robot, const CollisionTrialOutcome& o) {
+  std::string s;
+  for (size_t k = 0; k < o.segments.size(); ++k) {
+    const sensing::SegmentCollision& d = o.segments[k].detection;
+    if (!d.smd_detected && !d.jfd_detected) continue;
+    if (!s.empty()) s += ' ';
+    s += robot.stage(robot.segment_stages()[k]).name + (d.smd_detected ? ":smd" : "") + (d.jfd_detected ? ":jfd" : "");
+  }
+  return s.empty() ? "none" : s;
+}
+
 // Detected after the segment's first contact.
 bool detected_after_contact(const CollisionTrialOutcome::Segment& s) {
   return s.touched && s.detection.collision && s.detection.time >= s.contact_time;
@@ -47,7 +59,8 @@ bool detected_after_contact(const CollisionTrialOutcome::Segment& s) {
 
 ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
-  const sim::TrackerOptions tracker = tracker_from_overrides(options);
+  const sim::TrackerOptions tracker = tracker_from_overrides(options, true);
+  const sensing::CollisionOptions detector = detector_from_overrides(options);
   const int nseg = static_cast<int>(robot.segment_stages().size());
   const int n = options.trials;
   ExperimentResult res;
@@ -61,13 +74,13 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     spec.tracker = tracker;
     spec.tracker.installation_seed = rng();
     spec.seed = rng();
-    spec.detector.smd.tracker = tracker_error_model(tracker);
+    spec.detector = detector;
     return spec;
   };
 
   // Free motion: the whole perturbed Ch. IV trajectory, no obstacle.
   int false_positives = 0;
-  double max_ratio = 0.0;
+  double max_ratio = 0.0, max_cusum = 0.0, max_jfd_ratio = 0.0;
   for (int i = 0; i < n; ++i) {
     progress("free-motion", i);
     std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>(i)));
@@ -77,21 +90,30 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     spec.t_end = spec.duration + 0.5;
     const CollisionTrialOutcome o = run_collision_trial(robot, spec);
     bool fp = false;
-    double ratio = 0.0;
+    double ratio = 0.0, cusum = 0.0, jfd_ratio = 0.0;
     for (const auto& s : o.segments) {
       fp = fp || s.detection.collision;
       ratio = std::max(ratio, s.max_ratio);
+      cusum = std::max(cusum, s.max_cusum);
+      jfd_ratio = std::max(jfd_ratio, s.max_jfd_ratio);
     }
     false_positives += fp;
     max_ratio = std::max(max_ratio, ratio);
+    max_cusum = std::max(max_cusum, cusum);
+    max_jfd_ratio = std::max(max_jfd_ratio, jfd_ratio);
     res.rows.push_back(ExperimentRow()
                            .add("kind", "free")
                            .add("trial", static_cast<double>(i))
                            .add("detections", detections_text(robot, o))
-                           .add("max_mu_over_epsilon", ratio));
+                           .add("max_mu_over_epsilon", ratio)
+                           .add("max_cusum", cusum)
+                           .add("max_jfd_over_xi", jfd_ratio));
   }
   res.metrics["false_positive_rate"] = n > 0 ? static_cast<double>(false_positives) / n : kNaN;
   res.metrics["free.max_mu_over_epsilon"] = max_ratio;
+  res.metrics["free.max_cusum"] = max_cusum;
+  res.metrics["free.max_jfd_over_xi"] =
+      detector.combination != sensing::DetectorCombination::kSmd ? max_jfd_ratio : kNaN;
 
   // Single contacts on each segment.
   std::vector<double> latencies, latencies_any;
@@ -117,7 +139,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
           ++pre_contact_alarms;
         }
       }
-      row.add("detections", detections_text(robot, o));
+      row.add("detections", detections_text(robot, o)).add("detected_by", detected_by_text(robot, o));
+      row.add("cusum", s.max_cusum).add("jfd_ratio", s.max_jfd_ratio);
       // Counted only when the planned segment is the one the plant touched first.
       if (!s.touched || o.first_touched != k) {
         res.rows.push_back(row.add("valid", 0.0));
