@@ -372,8 +372,10 @@ const VecX& HybridController::update(const Eigen::Ref<const Vec6>& t_des,
 
   branches(t_des, dt);
 
-  rate_status_ = integrate_rates(state_.psi, state_.psi_dot, sws_.kin.J_joint, dt, lo_, hi_,
-                                 options_.limits, psi_next_);  // V.10
+  // V.10, with the robot's straight crossing (theta reflected, delta + pi) as the motion
+  // controllers: the plain integration would stall a segment at straight.
+  rate_status_ = integrate_rates(*robot_, state_.psi, state_.psi_dot, sws_.kin.J_joint, dt, lo_, hi_,
+                                 options_.limits, psi_next_);
   if (!(rate_status_ & kRateRejected)) state_.psi = psi_next_;
 
   // Feed-forward wrench of V.11 toward Omega_f w_ref (zero when disengaged).

@@ -177,6 +177,28 @@ TEST(HybridController, MotionBranchRealisesTheProjectedTwist) {
   EXPECT_LT(std::abs(v_fd.dot(n)), 1e-7) << "no motion along the constrained normal";
 }
 
+// V.10 with the robot's straight crossing (as the motion controllers): a tip target on the other
+// side of the axis is reached through straight, theta reflected and delta turned by pi, instead
+// of stalling at theta_0 (the plain integration clamps theta there).
+TEST(HybridController, ResolvedRatesCrossStraight) {
+  Probe p(84.0, 0.0);
+  HybridController hc(p.robot, HybridOptions{});
+  hc.reset(p.psi);
+  Pose X = tip_at(p.robot, p.psi);
+  const Vec3 start = X.p;
+  Pose target = X;
+  target.p.x() = -start.x();  // mirrored through the insertion axis
+  for (int k = 0; k < 2000; ++k) {
+    X = tip_at(p.robot, hc.psi());
+    hc.update(pose_twist(target, X, 2.0, 0.0, Vec6::Zero()), Vec6::Zero(), Vec6::Zero(), 5e-3, VecX());
+  }
+  X = tip_at(p.robot, hc.psi());
+  EXPECT_LT((X.p - target.p).norm(), 2e-4) << "tip at " << X.p.transpose() << ", start " << start.transpose();
+  const int jt = p.robot.psi_index("seg1.theta"), jd = p.robot.psi_index("seg1.delta");
+  EXPECT_LT(hc.psi()[jt], model::kTheta0);
+  EXPECT_NEAR(std::abs(hc.psi()[jd]), M_PI, 1e-9);
+}
+
 TEST(HybridController, ForceBranchIsThePiLawThroughTheCompliance) {
   // V.7-V.8: w_des = K_p w_e + K_i int w_e; Psi_dot_f = -K^-1 J^T Omega_f w_des with K the
   // configuration-space stiffness (plus the rigid-coordinate stiffness).
