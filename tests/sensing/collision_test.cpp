@@ -243,6 +243,40 @@ TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNe
   }
 }
 
+TEST(CollisionDetector, AProximalDetectionTiedWithADistalOneIsAffectedWhenDistalExplains) {
+  // Segment 2's generalised force from 0.5 s, segment 1's one load-cell sample (5 ms) later:
+  // the detections are within order_tie_s (16 ms), distal first.
+  const model::Robot& robot = test::bajo3seg();
+  kinematics::Workspace ws(robot);
+  VecX psi(6);
+  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
+  kinematics::forward_kinematics(robot, ws, psi);
+  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
+  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  const VecX tau_model = VecX::Constant(9, -2.0);
+  for (const double explains : {0.6, 0.0}) {
+    CollisionOptions o;
+    o.combination = DetectorCombination::kJfd;
+    o.distal_explains_s = explains;
+    CollisionDetector det(robot, o);
+    for (int i = 0; i < 200; ++i) {
+      const double t = i * 0.005;
+      VecX g = VecX::Zero(6);
+      if (t >= 0.5) g[2] = 0.03;
+      if (t >= 0.505) g[0] = 0.03;
+      const VecX tau_lc = tau_model - JT_pinv * g;
+      det.update_forces(t, J, tau_lc, tau_model);
+    }
+    const SegmentCollision& s1 = det.segments()[0];
+    const SegmentCollision& s2 = det.segments()[1];
+    ASSERT_TRUE(s1.collision && s2.collision);
+    ASSERT_GT(s1.time, s2.time);
+    ASSERT_LT(s1.time - s2.time, o.order_tie_s);
+    EXPECT_EQ(s2.role, SegmentRole::kContact);
+    EXPECT_EQ(s1.role, explains > 0.0 ? SegmentRole::kAffected : SegmentRole::kContact) << explains;
+  }
+}
+
 TEST(Reaction, StopsTheConstrainedSegmentsOrHoldsEverything) {
   const SegmentRole roles[] = {SegmentRole::kAffected, SegmentRole::kContact, SegmentRole::kFree};
   ReactionOptions o;
