@@ -38,8 +38,8 @@ std::string calibration_key(const Scenario& sc, const VecX& psi0) {
   plant_only.rates = sc.rates;
   const HybridSpec& h = sc.controller.hybrid;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s %d %.17g %.17g %.17g %.17g %.17g %.17g", h.table.c_str(),
-                h.force_calibration ? 1 : 0, h.scan_delta_min, h.scan_delta_max, h.scan_sweep_time,
+  std::snprintf(buf, sizeof buf, "%s %d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g", h.table.c_str(),
+                h.force_calibration ? 1 : 0, h.capstan_friction ? 1 : 0, h.direction_band, h.scan_delta_min, h.scan_delta_max, h.scan_sweep_time,
                 h.direction.x(), h.direction.y(), h.direction.z());
   e << YAML::Key << "scan" << YAML::Value << std::string(buf);
   e << YAML::Key << "psi0" << YAML::Value << YAML::Flow << YAML::BeginSeq;
@@ -62,6 +62,7 @@ std::shared_ptr<HybridCalibration> copy_of(const HybridCalibration& c) {
   out->simulated_time = c.simulated_time;
   out->force_rms_before = c.force_rms_before;
   out->force_rms_after = c.force_rms_after;
+  out->capstan = c.capstan;
   out->cached = c.cached;
   return out;
 }
@@ -114,6 +115,9 @@ std::shared_ptr<const HybridCalibration> hybrid_calibration(const Scenario& sc, 
     out->tables.push_back(r.table);
     out->scan_samples += r.samples;
     out->simulated_time += r.simulated_time;
+    if (h.capstan_friction) {
+      out->capstan.push_back(statics::identify_capstan_friction(probot, st, out->tables.back(), psi0));
+    }
     ++index;
   }
   if (h.force_calibration) {
@@ -131,6 +135,8 @@ std::shared_ptr<const HybridCalibration> hybrid_calibration(const Scenario& sc, 
     fco.trial.joint_rate = sc.rates.joint;
     fco.trial.force_rate = sc.rates.force;
     fco.trial.probe_radius = sc.plant.probe_radius;
+    if (!out->capstan.empty()) fco.trial.capstan = out->capstan.front();
+    fco.trial.sensing.direction_band = h.direction_band;
     const ForceCalibrationResult fc = calibrate_force_estimator(probot, fco, derive_seed(sc.seed, 2000));
     out->force_calibration = std::make_unique<statics::UncertaintyTable>(fc.table);
     out->force_rms_before = fc.rms_before;
@@ -217,7 +223,10 @@ const VecX& HybridLoop::start(const VecX& psi0) {
     calibration_ = hybrid_calibration(sc_, robot_, psi0);
     std::vector<const statics::UncertaintyTable*> tables;
     for (const statics::UncertaintyTable& t : calibration_->tables) tables.push_back(&t);
-    sensor_ = std::make_unique<control::IntrinsicWrenchSensor>(robot_, control::IntrinsicSensingOptions{}, tables);
+    control::IntrinsicSensingOptions so;
+    so.direction_band = h_.direction_band;
+    sensor_ = std::make_unique<control::IntrinsicWrenchSensor>(robot_, so, tables);
+    if (!calibration_->capstan.empty()) sensor_->set_capstan_friction(calibration_->capstan);
     sensor_->set_force_calibration(calibration_->force_calibration.get());
   }
   hc_.reset(psi0);
@@ -414,6 +423,11 @@ void HybridLoop::metrics(const Recorder& rec, std::map<std::string, double>& M) 
   if (calibration_) {
     M["calibration.samples"] = calibration_->scan_samples;
     M["calibration.simulated_time_s"] = calibration_->simulated_time;
+    if (!calibration_->capstan.empty()) {
+      M["friction.identified"] = calibration_->capstan.front().identified ? 1.0 : 0.0;
+      M["friction.c0"] = calibration_->capstan.front().c0;
+      M["friction.c1_per_rad"] = calibration_->capstan.front().c1;
+    }
     if (calibration_->force_calibration) {
       M["force_calibration.rms_before_g"] = calibration_->force_rms_before / kGram;
       M["force_calibration.rms_after_g"] = calibration_->force_rms_after / kGram;

@@ -31,6 +31,7 @@ namespace tendril::app {
 struct HybridCalibration {
   std::vector<statics::UncertaintyTable> tables;  ///< V.14, one per segment (empty: none)
   std::unique_ptr<statics::UncertaintyTable> force_calibration;  ///< may be null
+  std::vector<statics::CapstanFriction> capstan;  ///< per segment (empty: none)
   int scan_samples = 0;
   double simulated_time = 0.0;  ///< [s] of calibration on the plant
   double force_rms_before = 0.0, force_rms_after = 0.0;  ///< [N] force calibration fit

@@ -99,7 +99,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
        {"type", "gain", "raster", "speed", "transit_speed", "settle_time"}},
       {"controller.hybrid.motion.raster", {"center", "along", "across", "length", "width", "lines"}},
       {"controller.hybrid.gains", {"kp_force", "ki_force", "integral_limit", "feed_forward_time_constant"}},
-      {"controller.hybrid.source", {"type", "table", "force_calibration", "scan"}},
+      {"controller.hybrid.source",
+       {"type", "table", "force_calibration", "scan", "capstan_friction", "direction_band"}},
       {"controller.hybrid.source.scan", {"delta_min", "delta_max", "sweep_time"}},
       {"controller.hybrid.engage",
        {"on", "threshold", "approach_speed", "max_approach_time", "disengage_time"}},
@@ -814,10 +815,17 @@ void read_hybrid(const Context& c, const Field& f, HybridSpec& h) {
       h.source = read_choice(c, *x, "force source", {"intrinsic", "tip_sensor"});
     if (h.source != "intrinsic") {
       const std::string why = "applies to the intrinsic force source only";
-      for (const char* key : {"table", "force_calibration", "scan"}) sm.forbid(key, why);
+      for (const char* key : {"table", "force_calibration", "scan", "capstan_friction", "direction_band"})
+        sm.forbid(key, why);
     }
     if (const auto x = sm.optional("table")) h.table = read_choice(c, *x, "table", {"scan", "none"});
     if (const auto x = sm.optional("force_calibration")) h.force_calibration = read_bool(c, *x);
+    if (const auto x = sm.optional("capstan_friction")) {
+      h.capstan_friction = read_bool(c, *x);
+      if (h.capstan_friction && h.table != "scan") fail(c, *x, "needs table: scan (it is identified from the tables)");
+    }
+    if (const auto x = sm.optional("direction_band"))
+      h.direction_band = read_angle(c, *x, Sign::kNonNegative);
     if (const auto x = sm.optional("scan")) {
       if (h.table != "scan") fail(c, *x, "applies to table: scan only");
       const MapReader cm(c, *x, allowed_keys("controller.hybrid.source.scan"));
@@ -1694,6 +1702,8 @@ std::string scenario_to_yaml(const Scenario& s) {
     if (h.source == "intrinsic") {
       kv(e, "table", h.table);
       kv(e, "force_calibration", h.force_calibration);
+      kv(e, "capstan_friction", h.capstan_friction);
+      kn(e, "direction_band", h.direction_band);
       if (h.table == "scan") {
         e << YAML::Key << "scan" << YAML::Value << YAML::BeginMap;
         kn(e, "delta_min", h.scan_delta_min);

@@ -74,6 +74,15 @@ TEST(HybridScenarios, ForceStepWithTheForceCalibratedIntrinsicEstimator) {
   EXPECT_EQ(metric(table, "force.contact_lost"), 0.0);
   EXPECT_LE(metric(table, "force.rise_time_s"), 1.2);
   EXPECT_GT(metric(table, "force.sse_g"), metric(cal, "force.sse_g"));
+  // The lines' capstan friction identified from the same tables (and a 0.5 deg stick band of the
+  // direction of motion) takes the load increment back to the robot side: a smaller error than
+  // the tables alone (docs/hybrid.md).
+  const RunResult capstan = run("force-step", {"controller.hybrid.source.type=intrinsic",
+                                               "controller.hybrid.source.capstan_friction=true",
+                                               "controller.hybrid.source.direction_band=0.5"});
+  EXPECT_EQ(metric(capstan, "friction.identified"), 1.0);
+  EXPECT_EQ(metric(capstan, "force.contact_lost"), 0.0);
+  EXPECT_LT(metric(capstan, "force.sse_g"), 0.6 * metric(table, "force.sse_g"));
 }
 
 TEST(HybridScenarios, RunsAreDeterministic) {

@@ -490,6 +490,8 @@ void expect_same(const Scenario& a, const Scenario& b) {
     EXPECT_EQ(h.source, k.source);
     EXPECT_EQ(h.table, k.table);
     EXPECT_EQ(h.force_calibration, k.force_calibration);
+    EXPECT_EQ(h.capstan_friction, k.capstan_friction);
+    EXPECT_EQ(h.direction_band, k.direction_band);
     EXPECT_EQ(h.scan_delta_min, k.scan_delta_min);
     EXPECT_EQ(h.scan_delta_max, k.scan_delta_max);
     EXPECT_EQ(h.scan_sweep_time, k.scan_sweep_time);

@@ -170,6 +170,10 @@ struct HybridSpec {
   std::string source = "intrinsic";  ///< intrinsic | tip_sensor
   std::string table = "scan";        ///< intrinsic: V.14 tables from a calibration scan | none
   bool force_calibration = false;    ///< intrinsic: calibrate the estimator against the tip sensor
+  /// intrinsic, table scan: the lines' capstan friction identified from the two direction tables
+  /// (statics::identify_capstan_friction) takes the load increment back to the robot side.
+  bool capstan_friction = false;
+  double direction_band = 0.0;       ///< intrinsic: stick band of the direction of motion [rad]
   double scan_delta_min = -0.2617993877991494;  ///< [rad] calibration scan band (-15 deg)
   double scan_delta_max = 0.2617993877991494;   ///< [rad] (15 deg)
   double scan_sweep_time = 4.0;                 ///< [s] per sweep
