@@ -190,6 +190,14 @@ TEST(CliRobotShow, UnknownRobotIsBadInputNamingIt) {
   EXPECT_NE(r.err.find("no_such_robot_xyz"), std::string::npos) << r.err;
 }
 
+TEST(CliAnalyze, UnknownContactModelIsBadInputNamingIt) {
+  const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv",
+                                "--contact-model", "sideways"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--contact-model"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sideways"), std::string::npos) << r.err;
+}
+
 TEST(CliFk, UnknownRobotIsBadInputNamingIt) {
   const Result r = run_tendril({"fk", "no_such_robot_xyz", "--psi", "1,0"});
   expect_input_error(r);
