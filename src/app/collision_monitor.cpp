@@ -381,15 +381,9 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
 
 void CollisionMonitor::report(const Recorder& rec, const std::map<std::string, double>& M,
                               ReportData& data) const {
-  std::vector<double> time;
-  const int c_t = rec.column("t");
-  for (int r = 0; r < rec.rows(); ++r) time.push_back(rec.at(r, c_t));
+  const std::vector<double> time = rec.column_values(rec.column("t"));
   auto series = [&](int col, double scale, const std::string& name, const std::string& unit) {
-    ReportSeries s;
-    s.name = name;
-    s.unit = unit;
-    for (int r = 0; r < rec.rows(); ++r) s.values.push_back(rec.at(r, col) * scale);
-    return s;
+    return rec.series(col, scale, name, unit);
   };
   auto metric = [&](const std::string& k) {
     const auto it = M.find(k);

@@ -81,6 +81,16 @@ int Recorder::column(const std::string& name) const {
   return -1;
 }
 
+std::vector<double> Recorder::column_values(int col, double scale) const {
+  std::vector<double> v(static_cast<size_t>(rows_));
+  for (int r = 0; r < rows_; ++r) v[static_cast<size_t>(r)] = at(r, col) * scale;
+  return v;
+}
+
+ReportSeries Recorder::series(int col, double scale, const std::string& name, const std::string& unit) const {
+  return ReportSeries{name, unit, column_values(col, scale)};
+}
+
 std::string Recorder::csv() const {
   std::string out;
   out.reserve(static_cast<size_t>(rows_ + 1) * names_.size() * 12);
@@ -746,14 +756,9 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
     data.events.push_back({e.t, label});
   }
   // Plots.
-  std::vector<double> time;
-  for (int r = 0; r < rec_.rows(); ++r) time.push_back(rec_.at(r, c_t_));
+  const std::vector<double> time = rec_.column_values(c_t_);
   auto series = [&](int col, double scale, const std::string& name, const std::string& unit) {
-    ReportSeries s;
-    s.name = name;
-    s.unit = unit;
-    for (int r = 0; r < rec_.rows(); ++r) s.values.push_back(rec_.at(r, col) * scale);
-    return s;
+    return rec_.series(col, scale, name, unit);
   };
   for (int s = 0; s < nseg_; ++s) {
     const model::Stage& st = robot_.stage(robot_.segment_stages()[static_cast<size_t>(s)]);

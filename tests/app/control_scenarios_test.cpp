@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "scenario_test_util.hpp"
 #include "tendril/app/experiment.hpp"
 #include "tendril/app/runner.hpp"
 #include "tendril/app/scenario.hpp"
@@ -15,24 +16,9 @@
 namespace tendril::app {
 namespace {
 
-RunResult run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  const Scenario sc = resolve_scenario(name, overrides);
-  RunOptions o;
-  o.quiet = true;
-  o.write_files = false;
-  return run_scenario(sc, o);
-}
-
-double metric(const RunResult& r, const std::string& name) {
-  const auto it = r.metrics.find(name);
-  EXPECT_NE(it, r.metrics.end()) << name;
-  return it == r.metrics.end() ? NAN : it->second;
-}
-
-void expect_checks_pass(const RunResult& r) {
-  EXPECT_FALSE(r.checks.empty()) << r.scenario;
-  for (const CheckResult& c : r.checks) EXPECT_TRUE(c.ok) << r.scenario << ": " << c.name << " = " << c.value;
-}
+using test::expect_checks_pass;
+using test::metric;
+using test::run;
 
 // Figure: the CSC cuts the phase lag of seg1.theta at 0.5 Hz by >= 30 % against joint control
 // alone (the joint loop without CSC or compensation, as in Ch. III).

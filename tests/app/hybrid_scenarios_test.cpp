@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "scenario_test_util.hpp"
 #include "tendril/app/loop.hpp"
 #include "tendril/app/runner.hpp"
 #include "tendril/app/scenario.hpp"
@@ -18,24 +19,9 @@
 namespace tendril::app {
 namespace {
 
-RunResult run(const std::string& name, const std::vector<std::string>& overrides = {}) {
-  const Scenario sc = resolve_scenario(name, overrides);
-  RunOptions o;
-  o.quiet = true;
-  o.write_files = false;
-  return run_scenario(sc, o);
-}
-
-double metric(const RunResult& r, const std::string& name) {
-  const auto it = r.metrics.find(name);
-  EXPECT_NE(it, r.metrics.end()) << name;
-  return it == r.metrics.end() ? NAN : it->second;
-}
-
-void expect_checks_pass(const RunResult& r) {
-  EXPECT_FALSE(r.checks.empty()) << r.scenario;
-  for (const CheckResult& c : r.checks) EXPECT_TRUE(c.ok) << r.scenario << ": " << c.name << " = " << c.value;
-}
+using test::expect_checks_pass;
+using test::metric;
+using test::run;
 
 bool has_event(const RunResult& r, const std::string& what) {
   for (const std::string& e : r.events) {

@@ -49,6 +49,10 @@ class Recorder {
   const std::vector<std::string>& units() const { return units_; }
   double at(int row, int col) const { return data_[static_cast<size_t>(row) * names_.size() + static_cast<size_t>(col)]; }
   int column(const std::string& name) const;  ///< -1 when absent
+  /// Column `col` of every row, each value times `scale` (a plot's time base or signal).
+  std::vector<double> column_values(int col, double scale = 1.0) const;
+  /// Column `col` as a report series named `name` in `unit`, each value times `scale`.
+  ReportSeries series(int col, double scale, const std::string& name, const std::string& unit) const;
   /// Forgets the recorded rows, keeping the columns and the capacity.
   void clear_rows() { rows_ = 0; }
   /// CSV text: a header of names and one line per row, numbers in shortest round-trip form.
