@@ -51,11 +51,8 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
     opts.smd.epsilon = o.epsilon;
   }
   if (o.no_baseline) opts.smd.baseline_time = 0.0;
-  if (o.contact_model == "auto") opts.contact.frame = sensing::ContactFrame::kAuto;
-  else if (o.contact_model == "base") opts.contact.frame = sensing::ContactFrame::kBase;
-  else if (o.contact_model == "world") opts.contact.frame = sensing::ContactFrame::kWorld;
-  else if (o.contact_model == "normal") opts.contact.frame = sensing::ContactFrame::kNormal;
-  else throw ArgError("--contact-model", "must be auto, base, world or normal, got '" + o.contact_model + "'");
+  if (!sensing::contact_frame_from_name(o.contact_model, opts.contact.frame))
+    throw ArgError("--contact-model", "must be auto, base, world or normal, got '" + o.contact_model + "'");
   std::string why;
   if (!opts.smd.filter.is_valid(&why)) throw ArgError("--window", why);
   if (!opts.is_valid(&why)) throw ArgError("analyze collision", why);

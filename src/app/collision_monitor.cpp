@@ -58,6 +58,9 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.jfd.alpha = c.jfd_alpha;
   o.jfd.window_q = c.jfd_window_q;
   o.locate_contacts = c.locate;
+  if (!sensing::contact_frame_from_name(c.contact_model, o.contact.frame)) {
+    throw InputError("sensing.collision.contact_model: unknown contact model '" + c.contact_model + "'");
+  }
   const std::string& r = sc.controller.reaction;
   o.reaction.mode = r == "stop_segments" ? sensing::ReactionMode::kStopConstrained
                     : r == "hold"        ? sensing::ReactionMode::kHoldAll

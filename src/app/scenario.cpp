@@ -123,7 +123,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
-        "distal_explains_s", "locate", "reaction",
+        "distal_explains_s", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd", {"xi_floor", "friction_fraction", "alpha", "window_q"}},
   };
@@ -959,6 +959,8 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("baseline_time"))
     o.baseline_time = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
+  if (const auto x = cm.optional("contact_model"))
+    o.contact_model = read_choice(c, *x, "contact model", {"auto", "base", "world", "normal"});
   if (const auto x = cm.optional("stop_affected")) o.stop_affected = read_bool(c, *x);
   if (const auto x = cm.optional("rearm_s")) o.rearm_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("cusum_drift")) {
@@ -1747,6 +1749,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "zeta", cs.zeta);
   kn(e, "baseline_time", cs.baseline_time);
   kv(e, "locate", cs.locate);
+  kv(e, "contact_model", cs.contact_model);
   kv(e, "stop_affected", cs.stop_affected);
   kn(e, "rearm_s", cs.rearm_s);
   kn(e, "cusum_drift", cs.cusum_drift);

@@ -21,6 +21,16 @@ const char* contact_frame_name(ContactFrame f) {
   return "?";
 }
 
+bool contact_frame_from_name(std::string_view name, ContactFrame& out) {
+  for (ContactFrame f : {ContactFrame::kAuto, ContactFrame::kBase, ContactFrame::kWorld, ContactFrame::kNormal}) {
+    if (name == contact_frame_name(f)) {
+      out = f;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool ContactLocationOptions::is_valid(std::string* why) const {
   auto fail = [why](const std::string& m) {
     if (why != nullptr) *why = m;

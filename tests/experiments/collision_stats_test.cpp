@@ -121,7 +121,13 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   EXPECT_EQ(d.smd.cusum_limit, 3.0);
   EXPECT_EQ(d.combination, sensing::DetectorCombination::kEither);
   EXPECT_EQ(d.smd.tracker.jitter_position, 0.0005);  // the error model follows the tracker
-  for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1"}) {
+  EXPECT_EQ(d.contact.frame, sensing::ContactFrame::kAuto);
+  o.overrides = {"sensing.collision.contact_model=world"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kWorld);
+  o.overrides = {"sensing.collision.contact_model=base"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kBase);
+  for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1",
+                          "sensing.collision.contact_model=pinned"}) {
     o.overrides = {bad};
     try {
       experiments::detector_from_overrides(o);

@@ -228,6 +228,7 @@ struct CollisionSpec {
   double cusum_limit = 6.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
   double distal_explains_s = 0.6;   ///< a distal detection this soon explains a proximal one [s]
   bool locate = true;               ///< Algorithm 5 on segments in contact
+  std::string contact_model = "auto";  ///< Algorithm 5's contact model: auto | base | world | normal
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
   double rearm_s = 0.0;

@@ -46,6 +46,7 @@
 #include <array>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "tendril/math/types.hpp"
 #include "tendril/sensing/pose_rate.hpp"
@@ -65,6 +66,8 @@ enum class ContactFrame {
 
 /// "world", "base".
 const char* contact_frame_name(ContactFrame f);
+/// The contact model named `name` ("auto", "base", "world", "normal"); false for any other name.
+bool contact_frame_from_name(std::string_view name, ContactFrame& out);
 
 struct ContactLocationOptions {
   int intervals = 0;          ///< N: guessed disks L/N apart; 0 = the segment's disks - 1
