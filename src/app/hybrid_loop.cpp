@@ -168,6 +168,8 @@ HybridLoop::HybridLoop(const Scenario& sc, const model::Robot& robot, hal::Robot
     : sc_(sc), h_(sc.controller.hybrid), robot_(robot), hw_(hw), dt_f_(dt_force),
       hc_(robot, controller_options(sc.controller)), ws_(robot), ws_ref_(robot) {
   const HybridSpec& h = h_;
+  motion_ = h.motion == "trajectory" ? Motion::kTrajectory : h.motion == "hold" ? Motion::kHold : Motion::kRaster;
+  retract_on_loss_ = h.on_contact_loss == "retract";
   if (h.force.empty()) throw InputError("controller.hybrid.force.setpoints: needs at least one set-point");
   if (!(h.direction.norm() > 0.0) || !h.direction.allFinite()) {
     throw InputError("controller.hybrid.contact.direction: must be a non-zero direction");
@@ -256,6 +258,15 @@ void HybridLoop::event(double t, const char* what) {
   if (events_.size() < events_.capacity()) events_.push_back({t, what});
 }
 
+void HybridLoop::start_retract(double t, const Vec3& p, const char* what) {
+  hc_.disengage();
+  phase_ = Phase::kRetract;
+  t_phase_ = t;
+  anchor_ = p;
+  target_ = anchor_;
+  event(t, what);
+}
+
 void HybridLoop::tick(double t, const VecX& psi_ref) {
   const HybridSpec& h = h_;
   const Pose& X = kinematics::forward_kinematics(robot_, ws_, hc_.psi());
@@ -274,7 +285,7 @@ void HybridLoop::tick(double t, const VecX& psi_ref) {
   // trajectory) and its rate as the feed-forward.
   Vec3 v_ff = Vec3::Zero();
   Vec3 base = anchor_;
-  if (h.motion == "trajectory") {
+  if (motion_ == Motion::kTrajectory) {
     const Vec3 p_ref = kinematics::forward_kinematics(robot_, ws_ref_, psi_ref).p;
     if (have_last_ref_) v_ff = (p_ref - last_ref_tip_) / dt_f_;
     last_ref_tip_ = p_ref;
@@ -292,7 +303,7 @@ void HybridLoop::tick(double t, const VecX& psi_ref) {
         anchor_ = X.p;
         low_time_ = 0.0;
         event(t, "hybrid control engaged (contact sensed)");
-        target_ = h.motion == "trajectory" ? base : anchor_;
+        target_ = motion_ == Motion::kTrajectory ? base : anchor_;
       } else if (t > h.max_approach_time) {
         phase_ = Phase::kHold;
         anchor_ = X.p;
@@ -300,18 +311,13 @@ void HybridLoop::tick(double t, const VecX& psi_ref) {
         event(t, "no contact sensed: approach stopped");
       } else {
         approach_ += h.approach_speed * dt_f_;
-        target_ = (h.motion == "trajectory" ? base : anchor_) + approach_ * d_;
+        target_ = (motion_ == Motion::kTrajectory ? base : anchor_) + approach_ * d_;
         v_ff += h.approach_speed * d_;
       }
       break;
     case Phase::kEngaged: {
       if (t >= h.disengage_time) {
-        hc_.disengage();
-        phase_ = Phase::kRetract;
-        t_phase_ = t;
-        anchor_ = X.p;
-        target_ = anchor_;
-        event(t, "hybrid control disengaged");
+        start_retract(t, X.p, "hybrid control disengaged");
         break;
       }
       // Contact loss: the sensed force below the threshold for loss_time.
@@ -319,13 +325,8 @@ void HybridLoop::tick(double t, const VecX& psi_ref) {
         low_time_ += dt_f_;
         if (low_time_ >= h.loss_time && !paused_) {
           ++loss_detected_;
-          if (h.on_contact_loss == "retract") {
-            hc_.disengage();
-            phase_ = Phase::kRetract;
-            t_phase_ = t;
-            anchor_ = X.p;
-            target_ = anchor_;
-            event(t, "contact lost (sensed): retracting");
+          if (retract_on_loss_) {
+            start_retract(t, X.p, "contact lost (sensed): retracting");
             break;
           }
           paused_ = true;
@@ -338,9 +339,9 @@ void HybridLoop::tick(double t, const VecX& psi_ref) {
           event(t, "contact regained: motion resumed");
         }
       }
-      if (h.motion == "hold") {
+      if (motion_ == Motion::kHold) {
         target_ = anchor_;
-      } else if (h.motion == "trajectory") {
+      } else if (motion_ == Motion::kTrajectory) {
         if (paused_) {
           v_ff.setZero();
         } else {

@@ -76,8 +76,11 @@ class HybridLoop {
 
  private:
   enum class Phase { kApproach, kEngaged, kRetract, kHold };
+  enum class Motion { kHold, kTrajectory, kRaster };  ///< controller.hybrid.motion.type
   double reference(double t) const;
   void event(double t, const char* what);
+  /// Leaves hybrid control at tip position p: full motion control, retracting from there.
+  void start_retract(double t, const Vec3& p, const char* what);
 
   const Scenario& sc_;
   const HybridSpec& h_;
@@ -100,6 +103,8 @@ class HybridLoop {
   Vec6 w_s_ = Vec6::Zero(), w_ref_ = Vec6::Zero(), t_des_ = Vec6::Zero();
 
   Phase phase_ = Phase::kApproach;
+  Motion motion_ = Motion::kHold;   ///< h.motion, read once
+  bool retract_on_loss_ = false;    ///< h.on_contact_loss == "retract", read once
   double f_ref_ = 0.0, f_sensed_ = 0.0;
   double t_engage_ = -1.0, t_phase_ = 0.0, low_time_ = 0.0;
   double approach_ = 0.0;        ///< [m] travelled along d while approaching
