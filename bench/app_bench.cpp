@@ -13,6 +13,23 @@ namespace {
 
 using namespace tendril;
 
+// Ticks the scenario's loop over a plant that does nothing, starting the buffers over at the
+// end of the run (recording stays on), and reports the heap allocations per tick.
+void tick_loop(benchmark::State& state, const app::Scenario& sc, const model::Robot& robot) {
+  test::NullSimulation sim(robot);
+  app::Loop loop(sc, robot, sim);
+  int k = 0;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    loop.tick(k);
+    if (++k == loop.num_ticks()) {
+      k = 0;
+      loop.rewind();
+    }
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+}
+
 // The default scenario's loop (bajo3seg, Ch. IV quintic) with the configuration-space
 // controller and compensation on: the heaviest non-teleoperation tick.
 void runner_tick_overhead(benchmark::State& state, bool collision) {
@@ -23,18 +40,7 @@ void runner_tick_overhead(benchmark::State& state, bool collision) {
   sc.controller.compensation = true;
   sc.duration = 10.0;
   sc.sensing.collision.enabled = collision;
-  test::NullSimulation sim(robot);
-  app::Loop loop(sc, robot, sim);
-  int k = 0;
-  const std::uint64_t before = testing::allocation_count();
-  for (auto _ : state) {
-    loop.tick(k);
-    if (++k == loop.num_ticks()) {  // keep recording: start the buffers over
-      k = 0;
-      loop.rewind();
-    }
-  }
-  bench::report_allocations(state, testing::allocation_count() - before);
+  tick_loop(state, sc, robot);
 }
 // Without and with the online collision detector (sensing.collision: the SMD of every segment at
 // each tracker sample, 1 in 8 ticks; NullSimulation's static tracker makes it detect early on).
@@ -54,18 +60,7 @@ void app_runner_tick_overhead_hybrid(benchmark::State& state) {
                      "controller.hybrid.engage.on=start", "controller.hybrid.engage.threshold=",
                      "controller.hybrid.engage.approach_speed=", "controller.hybrid.engage.max_approach_time=",
                      "plant.tip_force_sensor=false", "duration=10"});
-  test::NullSimulation sim(robot);
-  app::Loop loop(sc, robot, sim);
-  int k = 0;
-  const std::uint64_t before = testing::allocation_count();
-  for (auto _ : state) {
-    loop.tick(k);
-    if (++k == loop.num_ticks()) {
-      k = 0;
-      loop.rewind();
-    }
-  }
-  bench::report_allocations(state, testing::allocation_count() - before);
+  tick_loop(state, sc, robot);
 }
 BENCHMARK(app_runner_tick_overhead_hybrid)->Name("app.runner.tick_overhead_hybrid");
 
