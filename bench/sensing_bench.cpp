@@ -84,13 +84,15 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::Contact
   bench::report_allocations(state, testing::allocation_count() - before);
   state.counters["window"] = static_cast<double>(window.size());
 }
-// Default: both contact models searched (kAuto); the A2 and world-fixed models alone for
-// comparison under the same load.
+// Default: both contact models searched (kAuto: A2 and elastic); the A2, world-fixed and
+// elastic models alone for comparison under the same load.
 BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, auto, sensing::ContactFrame::kAuto)
     ->Name("sensing.bajo3seg.contact_estimate");
 BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, base, sensing::ContactFrame::kBase)
     ->Name("sensing.bajo3seg.contact_estimate_base");
 BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, world, sensing::ContactFrame::kWorld)
     ->Name("sensing.bajo3seg.contact_estimate_world");
+BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, elastic, sensing::ContactFrame::kElastic)
+    ->Name("sensing.bajo3seg.contact_estimate_elastic");
 
 }  // namespace

@@ -16,13 +16,15 @@ const char* contact_frame_name(ContactFrame f) {
     case ContactFrame::kWorld: return "world";
     case ContactFrame::kBase: return "base";
     case ContactFrame::kNormal: return "normal";
+    case ContactFrame::kElastic: return "elastic";
     case ContactFrame::kAuto: return "auto";
   }
   return "?";
 }
 
 bool contact_frame_from_name(std::string_view name, ContactFrame& out) {
-  for (ContactFrame f : {ContactFrame::kAuto, ContactFrame::kBase, ContactFrame::kWorld, ContactFrame::kNormal}) {
+  for (ContactFrame f : {ContactFrame::kAuto, ContactFrame::kBase, ContactFrame::kWorld, ContactFrame::kNormal,
+                         ContactFrame::kElastic}) {
     if (name == contact_frame_name(f)) {
       out = f;
       return true;
@@ -90,7 +92,7 @@ namespace {
 struct GuessedContact {
   GuessedContact(double L, double sigma, const ContactSample& c, ContactFrame frame)
       : sigma(sigma), L_tot(L), L_rem(L - sigma), beta_sigma((model::kTheta0 - c.theta) * (sigma / L)),
-        free(sigma <= 0.0), world(frame != ContactFrame::kBase) {
+        free(sigma <= 0.0), world(frame != ContactFrame::kBase), elastic(frame == ContactFrame::kElastic) {
     if (free) return;
     X_BC = kinematics::contact_frame(L, sigma, c.theta, c.delta);
     P_M.noalias() = c.R_MB * X_BC.p;
@@ -181,6 +183,11 @@ struct GuessedContact {
     }
     const double beta_p = 2.0 * std::atan2(rho, q.z());
     const double beta_p_dot = 2.0 * (q.z() * rho_dot - rho * q_dot.z()) / (rho2 + q.z() * q.z());
+    if (elastic) {
+      elastic_twist(s, c, sn, q, q_dot, Vec2(beta_p * c_p, beta_p * s_p),
+                    beta_p_dot * Vec2(c_p, s_p) + beta_p * delta_p_dot * Vec2(-s_p, c_p), p, v, w, R_BG);
+      return;
+    }
     Pose X_C;
     Mat62 J_C;
     kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
@@ -219,8 +226,58 @@ struct GuessedContact {
     w = w_C + X_C.R * (J_R.bottomRows<3>() * rate_r);
     v = v_C + w_C.cross(p_CG) + X_C.R * (J_R.topRows<3>() * rate_r);
   }
+  // kElastic (contact_location.hpp): the point at sigma is q (held), the remainder's bend
+  // vector u_r = (L - sigma) / (L - 3 sigma / 4) (u - 3/4 u_a) with u_a the bend of the chord
+  // arc through q, the proximal part's u - u_r; the frame at sigma: origin q, the orientation of
+  // an arc of bend u - u_r.
+  void elastic_twist(const ContactSample& s, double c, double sn, const Vec3& q, const Vec3& q_dot,
+                     const Vec2& u_a, const Vec2& u_a_dot, Vec3& p, Vec3& v, Vec3& w, Mat3* R_BG) const {
+    const double beta = model::kTheta0 - s.theta;
+    const Vec2 u(beta * c, beta * sn);
+    const Vec2 u_dot = -s.theta_dot * Vec2(c, sn) + beta * s.delta_dot * Vec2(-sn, c);
+    const double k_r = L_rem / (L_tot - 0.75 * sigma);
+    const Vec2 u_r = k_r * (u - 0.75 * u_a), u_r_dot = k_r * (u_dot - 0.75 * u_a_dot);
+    const Vec2 u_p = u - u_r, u_p_dot = u_dot - u_r_dot;
+    Pose X_C;
+    Mat62 J_C;
+    Vec2 rate_p;
+    arc(sigma, u_p, u_p_dot, c, sn, X_C, J_C, rate_p);
+    const Vec3 w_C = J_C.bottomRows<3>() * rate_p;
+    if (L_rem <= 0.0) {
+      if (R_BG != nullptr) *R_BG = X_C.R;
+      p = q;
+      v = q_dot;
+      w = w_C;
+      return;
+    }
+    Pose X_R;
+    Mat62 J_R;
+    Vec2 rate_r;
+    arc(L_rem, u_r, u_r_dot, c, sn, X_R, J_R, rate_r);
+    const Vec3 p_CG = X_C.R * X_R.p;  // in B
+    if (R_BG != nullptr) *R_BG = X_C.R * X_R.R;
+    p = q + p_CG;
+    w = w_C + X_C.R * (J_R.bottomRows<3>() * rate_r);
+    v = q_dot + w_C.cross(p_CG) + X_C.R * (J_R.topRows<3>() * rate_r);
+  }
+  // The arc of length l and bend vector u = beta (cos delta, sin delta) with its rate u_dot:
+  // pose, Jacobian in (theta, delta) and rate = (theta_dot, delta_dot) of the arc. A straight
+  // arc keeps the plane (c0, s0).
+  static void arc(double l, const Vec2& u, const Vec2& u_dot, double c0, double s0, Pose& X, Mat62& J,
+                  Vec2& rate) {
+    const double b = u.norm();
+    double c_u = c0, s_u = s0, d_dot = 0.0;
+    if (b > 1e-12) {
+      c_u = u.x() / b;
+      s_u = u.y() / b;
+      d_dot = (c_u * u_dot.y() - s_u * u_dot.x()) / b;
+    }
+    const double b_dot = c_u * u_dot.x() + s_u * u_dot.y();
+    kinematics::segment_pose_jacobian(l, model::kTheta0 - b, c_u, s_u, X, J);
+    rate = Vec2(-b_dot, d_dot);
+  }
   double sigma, L_tot, L_rem, beta_sigma;
-  bool free, world, slides = false;
+  bool free, world, elastic, slides = false;
   Pose X_BC;
   Vec3 P_M = Vec3::Zero(), n_M = Vec3::Zero();
 };
@@ -301,12 +358,12 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
   }
 
   // Algorithm 5: mean SMD per guessed disk, for each candidate model (kAuto: both the base-frame
-  // and the world-fixed contact; d0, the free segment, is the same in both). The model whose
+  // contact A2 and the elastic world-fixed contact; d0, the free segment, is the same in both). The model whose
   // best guess explains the motion better is kept, with its table.
   std::array<double, kMaxContactDisks> mean_mu2{};
   int best = 0, best2 = 0;
   const bool automatic = options.frame == ContactFrame::kAuto;
-  const ContactFrame candidates[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kWorld};
+  const ContactFrame candidates[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kElastic};
   for (int m = 0; m < (automatic ? 2 : 1); ++m) {
     const ContactFrame frame = candidates[m];
     std::array<double, kMaxContactDisks> mu{}, mu2{};

@@ -99,7 +99,8 @@ TEST(ContactLocation, WorldModelTwistMatchesFiniteDifferencesOfItsPose) {
   // base motion and command; also kBase and the free segment, and sigma = L.
   const double L = 0.049, h = 1e-6;
   const ContactSample at = contact_instant();
-  for (ContactFrame frame : {ContactFrame::kWorld, ContactFrame::kNormal, ContactFrame::kBase}) {
+  for (ContactFrame frame :
+       {ContactFrame::kWorld, ContactFrame::kNormal, ContactFrame::kElastic, ContactFrame::kBase}) {
     for (double frac : {0.0, 0.15, 0.43, 0.71, 1.0}) {
       Pose X, Xm, Xp;
       Vec3 v, w;
@@ -155,34 +156,73 @@ TEST(ContactLocation, WorldModelKeepsTheContactPointOnTheObstacleAndReducesToA2)
   }
 }
 
-TEST(ContactLocation, WorldModelDataWithAMovingBaseGiveTheExactDiskAndSigma) {
-  // r_bar from the kWorld model with the base moving: kWorld finds sigma, A2 does not fit.
+TEST(ContactLocation, WorldFixedModelDataWithAMovingBaseGiveTheExactDiskAndSigma) {
+  // r_bar from the kWorld / kElastic model with the base moving: that model finds sigma (kAuto
+  // picks kElastic for its data), A2 does not fit.
   const double L = 0.049;
   const ContactSample at = contact_instant();
   // (Not near sigma = L: where the remainder straightens, |u_r| = 0, J has a kink and the
   // parabolic steps slow down.)
-  for (double frac : {0.2, 0.55, 0.75}) {
-    const double sigma_true = frac * L;
-    std::vector<ContactSample> window;
-    for (int i = 0; i < 63; ++i) {
-      ContactSample s = moving_sample(0.008 * i);
-      s.r_sensed = contact_model_isa(L, sigma_true, at, s, ContactFrame::kWorld);
-      window.push_back(s);
+  for (ContactFrame data : {ContactFrame::kWorld, ContactFrame::kElastic}) {
+    for (double frac : {0.2, 0.55, 0.75}) {
+      const double sigma_true = frac * L;
+      const std::string what = std::string(contact_frame_name(data)) + " " + std::to_string(frac);
+      std::vector<ContactSample> window;
+      for (int i = 0; i < 63; ++i) {
+        ContactSample s = moving_sample(0.008 * i);
+        s.r_sensed = contact_model_isa(L, sigma_true, at, s, data);
+        window.push_back(s);
+      }
+      ContactEstimate e;
+      ContactLocationOptions o;  // kAuto for the elastic data
+      if (data == ContactFrame::kWorld) o.frame = ContactFrame::kWorld;
+      o.refine_steps = 12;  // J is less parabolic than under A2: more steps to reach 1e-4 L
+      estimate_contact_location(L, 7, at, window, o, e);
+      ASSERT_TRUE(e.valid);
+      EXPECT_EQ(e.frame, data) << what;
+      EXPECT_EQ(e.disk, static_cast<int>(std::lround(frac * 7))) << what;
+      EXPECT_NEAR(e.sigma, sigma_true, 1e-4 * L) << what;
+      EXPECT_LT(e.mean_smd_min, 1e-6) << what;
+      ContactLocationOptions a2;
+      a2.frame = ContactFrame::kBase;
+      ContactEstimate e2;
+      estimate_contact_location(L, 7, at, window, a2, e2);
+      EXPECT_GT(e2.mean_smd_min, 1e-4) << what;  // the base-frame model cannot explain it
     }
-    ContactEstimate e;
-    ContactLocationOptions o;  // kAuto
-    o.refine_steps = 12;       // J is less parabolic than under A2: more steps to reach 1e-4 L
-    estimate_contact_location(L, 7, at, window, o, e);
-    ASSERT_TRUE(e.valid);
-    EXPECT_EQ(e.frame, ContactFrame::kWorld) << frac;
-    EXPECT_EQ(e.disk, static_cast<int>(std::lround(frac * 7))) << frac;
-    EXPECT_NEAR(e.sigma, sigma_true, 1e-4 * L) << frac;
-    EXPECT_LT(e.mean_smd_min, 1e-6);
-    ContactLocationOptions a2;
-    a2.frame = ContactFrame::kBase;
-    ContactEstimate e2;
-    estimate_contact_location(L, 7, at, window, a2, e2);
-    EXPECT_GT(e2.mean_smd_min, 1e-4) << frac;  // the base-frame model cannot explain it
+  }
+}
+
+TEST(ContactLocation, ElasticModelStartsAtTheContactShapeAndPivotsLikeABeam) {
+  // Base at rest, bending on in the contact plane by a small increment dbeta: the elastic
+  // model (the point at sigma held, proximal curvature increment linear in sigma - s, total bend
+  // fixed) moves the end disk as A2 with its pivot at
+  // sigma' = L - (L - sigma/2)(L - sigma)/(L - 3 sigma/4): same orientation, same position to
+  // O(dbeta^2); A2 at sigma itself is a different motion (the bias one disk proximal).
+  const double L = 0.049, theta_c = 1.2, delta_c = 0.3, dbeta = 1e-4;
+  ContactSample at;
+  at.theta = theta_c;
+  at.delta = delta_c;
+  for (double frac : {0.3, 0.5, 0.7}) {
+    const double sigma = frac * L;
+    const std::string what = std::to_string(frac);
+    // At the contact instant the model is the contact shape (the free segment at theta_c).
+    Pose X_c, X_free;
+    contact_model_isa(L, sigma, at, at, ContactFrame::kElastic, &X_c);
+    contact_model_isa(L, 0.0, at, at, ContactFrame::kBase, &X_free);
+    EXPECT_LT((X_c.p - X_free.p).norm(), 1e-12) << what;
+    EXPECT_LT((X_c.R - X_free.R).norm(), 1e-12) << what;
+    ContactSample s = at;
+    s.theta = theta_c - dbeta;
+    Pose X_e, X_p, X_a2;
+    contact_model_isa(L, sigma, at, s, ContactFrame::kElastic, &X_e);
+    const double sigma_pivot = L - (L - 0.5 * sigma) * (L - sigma) / (L - 0.75 * sigma);
+    contact_model_isa(L, sigma_pivot, at, s, ContactFrame::kBase, &X_p);
+    contact_model_isa(L, sigma, at, s, ContactFrame::kBase, &X_a2);
+    const double step = (X_e.p - X_c.p).norm();
+    EXPECT_GT(step, 0.1 * dbeta * L) << what;
+    EXPECT_LT((X_e.p - X_p.p).norm(), 0.02 * step) << what;
+    EXPECT_LT(math::log_so3(X_e.R * X_p.R.transpose()).norm(), 1e-3 * dbeta) << what;
+    EXPECT_GT((X_e.p - X_a2.p).norm(), 0.05 * step) << what;
   }
 }
 

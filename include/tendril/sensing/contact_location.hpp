@@ -31,10 +31,28 @@
 //          point moves as the free model's point at sigma (measured base, commanded arc):
 //          P(t) = P_f(t) - n n.(P_f(t) - P(t_c)). Between kWorld (base moving into the rod) and
 //          A2 (base moving along it).
-//   kAuto (default): kBase and kWorld are both searched and the model whose best disk has the
+//   kElastic: the point is held in M as in kWorld, but the touched segment's proximal part is
+//          not a rigid arc: it bends under the contact force. Elastic beam (uniform EI, small
+//          increments from the contact shape, Delta u the bend-vector increment): the
+//          actuation's moment is uniform along the segment, the contact force F at sigma adds
+//          (p(sigma) - p(s)) x F on [0, sigma] only, so the curvature increment is
+//          Delta k(s) = Delta k_d + a (sigma - s) on [0, sigma] and Delta k_d on [sigma, L]. The
+//          backbones fix the total bend (II.4): L Delta k_d + a sigma^2 / 2 = Delta u_cmd; the
+//          rod holds the point: the deflection of sigma, q_perp = Delta k_d sigma^2 / 2
+//          + a sigma^3 / 3, is what the base motion imposes. With u_a = 2 q_perp / sigma (the
+//          bend of the chord arc through q) the remainder's bend vector is
+//            u_r = (L - sigma) Delta k_d = (L - sigma) / (L - 3 sigma / 4) (u - 3/4 u_a),
+//          u_p = u - u_r the proximal part's; evaluated with the exact chord arc u_a of kWorld
+//          (it is continuous at t_c: u_a = sigma/L u_c gives u_r = (L - sigma)/L u_c). The frame
+//          at sigma has its origin at q and the orientation of the arc of bend u_p; the
+//          remainder is the arc u_r from there. With the base at rest the end disk moves as
+//          A2's with its pivot at sigma' = L - (L - sigma/2)(L - sigma)/(L - 3 sigma/4) < sigma
+//          (0.8 sigma at sigma = L/2): the reason A2 puts segment 1's contacts a disk proximal.
+//   kAuto (default): kBase and kElastic are both searched and the model whose best disk has the
 //          smaller mean SMD is kept (same number of parameters, so the residual decides). On
-//          the plant a contact on segment 2 follows kWorld (segment 1 yields and turns the
-//          base while the rod holds the point), one on segment 1 (base at rest) A2's remainder.
+//          the plant a contact on segment 2 follows kElastic (segment 1 yields and turns the
+//          base while the rod holds the point), one on segment 1 (base at rest) kElastic or A2
+//          (they differ by the pivot), one on segment 3 A2 more often (neither fits well).
 // Continuous refinement: successive parabolic interpolation of the mean squared SMD J(sigma)
 // from the discrete minimum and its neighbours, at most refine_steps evaluations of J, each
 // clamped to the bracket of the discrete minimum. Uncertainty: Gauss-Newton,
@@ -61,12 +79,14 @@ enum class ContactFrame {
   kWorld,  ///< in the tracker frame: the obstacle does not move (needs base poses)
   kBase,   ///< in the segment's base frame (assumption A2, the reference's Algorithm 5)
   kNormal, ///< in M along the push direction only, moving with the free body otherwise (sliding)
-  kAuto,   ///< kBase and kWorld both searched; the one with the smaller minimum mean SMD wins
+  kAuto,   ///< kBase and kElastic both searched; the one with the smaller minimum mean SMD wins
+  kElastic,  ///< held in M, the proximal part bends under the contact force (elastic beam)
 };
 
-/// "world", "base".
+/// "world", "base", "normal", "elastic", "auto".
 const char* contact_frame_name(ContactFrame f);
-/// The contact model named `name` ("auto", "base", "world", "normal"); false for any other name.
+/// The contact model named `name` ("auto", "base", "world", "normal", "elastic"); false for any
+/// other name.
 bool contact_frame_from_name(std::string_view name, ContactFrame& out);
 
 struct ContactLocationOptions {

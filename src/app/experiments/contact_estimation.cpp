@@ -10,6 +10,7 @@
 
 #include "experiments/collision_common.hpp"
 #include "experiments/experiments.hpp"
+#include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
 
 namespace tendril::app::experiments {
@@ -27,7 +28,20 @@ std::string disk_name(int j) {
 
 ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
-  const sim::TrackerOptions tracker = tracker_from_overrides(options);
+  // sensing.collision.contact_model selects Algorithm 5's contact model (as in a scenario); the
+  // other overrides are the tracker's.
+  ExperimentOptions tracker_keys = options;
+  tracker_keys.overrides.clear();
+  sensing::ContactFrame contact_model = sensing::ContactFrame::kAuto;
+  for (const std::string& o : options.overrides) {
+    const std::string key = "sensing.collision.contact_model=";
+    if (o.rfind(key, 0) != 0) {
+      tracker_keys.overrides.push_back(o);
+    } else if (!sensing::contact_frame_from_name(o.substr(key.size()), contact_model)) {
+      throw InputError("--set " + o + ": unknown contact model (auto, base, world, normal, elastic)");
+    }
+  }
+  const sim::TrackerOptions tracker = tracker_from_overrides(tracker_keys);
   const int nseg = static_cast<int>(robot.segment_stages().size());
   const int n = options.trials;
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -43,7 +57,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     const model::Stage& st = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]);
     const double L = st.segment.length;
     const int intervals = st.segment.disks - 1;
-    int total = 0, exact = 0, within1 = 0, world = 0;
+    int total = 0, exact = 0, within1 = 0, world = 0, elastic = 0;
     std::vector<double> err;
     for (int d = first_disk; d <= std::min(last_disk, intervals); ++d) {
       for (int i = 0; i < n; ++i) {
@@ -55,6 +69,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         spec.tracker.installation_seed = rng();
         spec.seed = rng();
         spec.detector.smd.tracker = tracker_error_model(tracker);
+        spec.detector.contact.frame = contact_model;
         const double sigma = L * d / intervals;
         place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec);
         const CollisionTrialOutcome o = run_collision_trial(robot, spec);
@@ -75,6 +90,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
           within1 += std::abs(e.disk - disk_true) <= 1;
           err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
           world += e.frame == sensing::ContactFrame::kWorld;
+          elastic += e.frame == sensing::ContactFrame::kElastic;
           row.add("estimate", disk_name(e.disk))
               .add("model", sensing::contact_frame_name(e.frame))
               .add("sigma_est_mm", e.sigma * 1e3)
@@ -95,6 +111,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     // Located trials whose estimate came from the world-fixed contact model (kAuto's choice).
     res.metrics["world_model_rate." + st.name] =
         err.empty() ? kNaN : static_cast<double>(world) / static_cast<double>(err.size());
+    // ... and from the elastic world-fixed model (kAuto's other candidate besides A2).
+    res.metrics["elastic_model_rate." + st.name] =
+        err.empty() ? kNaN : static_cast<double>(elastic) / static_cast<double>(err.size());
   }
   options.report_progress(total, total);
   for (int k = 0; k < std::min(nseg, 2); ++k) {
@@ -105,7 +124,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   res.notes.push_back("mean SMD per guessed disk d0 ... d7 in mm (columns d0 ... d7), as Tables IV.1-IV.3; the "
                       "true disk is the one nearest the plant's first contact; a trial that is not detected "
                       "or not located counts as a miss; model: the contact model of the estimate (base: A2, world: "
-                      "fixed in the tracker frame; docs/sensing.md)");
+                      "fixed in the tracker frame, elastic: fixed in the tracker frame with the proximal part "
+                      "bending under the contact force; docs/sensing.md); --set sensing.collision.contact_model="
+                      "auto|base|world|normal|elastic selects the model");
   return res;
 }
 
