@@ -118,7 +118,13 @@ struct GuessedContact {
   Vec3 isa(const ContactSample& s, double cd, double sd) const {
     Vec3 p, v, w;
     twist(s, cd, sd, p, v, w);
-    return screw_axis(p, v, w).r;  // r = 0 when the command is at rest
+    // screw_axis(p, v, w).r (IV.9-IV.11) inline, without the axis and pitch: r = 0 when the
+    // command is at rest (|w| <= 1e-9).
+    const double w2 = w.squaredNorm();
+    if (!(w2 > 1e-18)) return Vec3::Zero();
+    const Vec3 lambda_v = v - w * (w.dot(v) / w2);
+    const Vec3 b_top = w.cross(p) - lambda_v;
+    return -w.cross(b_top) / w2;
   }
   // End-disk origin p, its velocity v and angular velocity w relative to B, in B.
   // R_BG: the end disk's orientation too, when set (tests).
@@ -238,13 +244,11 @@ struct GuessedContact {
     const double k_r = L_rem / (L_tot - 0.75 * sigma);
     const Vec2 u_r = k_r * (u - 0.75 * u_a), u_r_dot = k_r * (u_dot - 0.75 * u_a_dot);
     const Vec2 u_p = u - u_r, u_p_dot = u_dot - u_r_dot;
-    Pose X_C;
-    Mat62 J_C;
-    Vec2 rate_p;
-    arc(sigma, u_p, u_p_dot, c, sn, X_C, J_C, rate_p);
-    const Vec3 w_C = J_C.bottomRows<3>() * rate_p;
+    // The frame at sigma: only its orientation comes from the arc u_p (its origin is q).
+    Mat3 R_C;
+    const Vec3 w_C = arc_rotation(u_p, u_p_dot, c, sn, R_C);
     if (L_rem <= 0.0) {
-      if (R_BG != nullptr) *R_BG = X_C.R;
+      if (R_BG != nullptr) *R_BG = R_C;
       p = q;
       v = q_dot;
       w = w_C;
@@ -254,11 +258,35 @@ struct GuessedContact {
     Mat62 J_R;
     Vec2 rate_r;
     arc(L_rem, u_r, u_r_dot, c, sn, X_R, J_R, rate_r);
-    const Vec3 p_CG = X_C.R * X_R.p;  // in B
-    if (R_BG != nullptr) *R_BG = X_C.R * X_R.R;
+    const Vec3 p_CG = R_C * X_R.p;  // in B
+    if (R_BG != nullptr) *R_BG = R_C * X_R.R;
     p = q + p_CG;
-    w = w_C + X_C.R * (J_R.bottomRows<3>() * rate_r);
-    v = q_dot + w_C.cross(p_CG) + X_C.R * (J_R.topRows<3>() * rate_r);
+    w = w_C + R_C * (J_R.bottomRows<3>() * rate_r);
+    v = q_dot + w_C.cross(p_CG) + R_C * (J_R.topRows<3>() * rate_r);
+  }
+  // The orientation R of an arc with bend vector u (any length: the rotation does not depend on
+  // it) and its angular velocity for the rate u_dot: II.3 and the rows of II.14 of
+  // kinematics::segment_pose_jacobian, without the position (the frame at sigma takes q).
+  static Vec3 arc_rotation(const Vec2& u, const Vec2& u_dot, double c0, double s0, Mat3& R) {
+    const double b = u.norm();
+    double cd = c0, sd = s0, d_dot = 0.0;
+    if (b > 1e-12) {
+      cd = u.x() / b;
+      sd = u.y() / b;
+      d_dot = (cd * u_dot.y() - sd * u_dot.x()) / b;
+    }
+    const double b_dot = cd * u_dot.x() + sd * u_dot.y();
+    const double sb = std::sin(b), cb = std::cos(b);
+    double vers = 1.0 - cb;  // 1 - cos b without cancellation near 0
+    if (std::abs(b) <= 0.05) {
+      const double h = std::sin(0.5 * b);
+      vers = 2.0 * h * h;
+    }
+    R << 1.0 - vers * cd * cd, vers * cd * sd, cd * sb,  //
+        vers * cd * sd, 1.0 - vers * sd * sd, -sd * sb,  //
+        -sb * cd, sb * sd, cb;
+    // w = -theta_dot [sin d, cos d, 0] + delta_dot [cos d sin b, -sin d sin b, cos b - 1], theta_dot = -b_dot.
+    return b_dot * Vec3(sd, cd, 0.0) + d_dot * Vec3(cd * sb, -sd * sb, cb - 1.0);
   }
   // The arc of length l and bend vector u = beta (cos delta, sin delta) with its rate u_dot:
   // pose, Jacobian in (theta, delta) and rate = (theta_dot, delta_dot) of the arc. A straight
