@@ -75,9 +75,24 @@ CalibrationScanResult calibrate_uncertainty_table(const Robot& robot, const sim:
   const int stage = robot.stage_index(o.segment);
   const model::Stage& st = robot.stage(stage);
   const int it = st.psi_offset, id = it + 1;
-  CalibrationScanResult out{statics::UncertaintyTable(o.grid, st.q_count, o.segment), 0, 0, 0.0};
+  CalibrationScanResult out{statics::UncertaintyTable(o.grid, st.q_count, o.segment),
+                            statics::UncertaintyTable(o.grid, 2, o.segment), 0, 0, 0, 0.0};
 
   sim::Plant plant(robot, plant_options, seed);
+  // EM trackers on the segment's base and end disks (the base: the previous segment's end disk
+  // or the robot's base disk), for the configuration the plant actually reached.
+  int tracker_base = -1, tracker_end = -1;
+  if (o.record_configuration) {
+    const auto& segs = robot.segment_stages();
+    const size_t pos = static_cast<size_t>(std::find(segs.begin(), segs.end(), stage) - segs.begin());
+    const std::string base_name = pos == 0 ? "tracker.base" : "tracker." + robot.stage(segs[pos - 1]).name;
+    for (size_t k = 0; k < plant.trackers().size(); ++k) {
+      if (plant.trackers()[k].name == base_name) tracker_base = static_cast<int>(k);
+      if (plant.trackers()[k].name == "tracker." + st.name) tracker_end = static_cast<int>(k);
+    }
+  }
+  Pose X_base, X_end;
+  Vec2 lag;
   kinematics::Workspace ws(robot);
   statics::StaticsWorkspace sws(robot);
   const double dt = 1.0 / o.joint_rate;
@@ -126,13 +141,23 @@ CalibrationScanResult calibrate_uncertainty_table(const Robot& robot, const sim:
         tau = -tau;  // load cells read tension positive (docs/plant.md); statics pushes positive
         const VecX& tau_model = statics::actuation_forces(robot, sws, psi, Vec6::Zero());
         dev = tau.segment(st.q_offset, st.q_count) - tau_model.segment(st.q_offset, st.q_count);
-        out.table.add_sample(pass == 0 ? statics::MotionDirection::kBending : statics::MotionDirection::kStraightening,
-                             psi[it], psi[id], dev);
+        const statics::MotionDirection dir =
+            pass == 0 ? statics::MotionDirection::kBending : statics::MotionDirection::kStraightening;
+        out.table.add_sample(dir, psi[it], psi[id], dev);
         ++out.samples;
+        if (tracker_base >= 0 && tracker_end >= 0 && plant.tracker_pose(tracker_base, X_base) &&
+            plant.tracker_pose(tracker_end, X_end)) {
+          const kinematics::SegmentConfiguration c = kinematics::configuration_from_poses(X_base, X_end);
+          lag[0] = c.theta - psi[it];
+          lag[1] = c.delta_defined ? std::remainder(c.delta - psi[id], 2.0 * M_PI) : 0.0;
+          out.configuration.add_sample(dir, psi[it], psi[id], lag);
+          ++out.configuration_samples;
+        }
       }
     }
   }
   out.empty_nodes = out.table.finish_samples();
+  out.configuration.finish_samples();
   out.simulated_time = t;
   return out;
 }

@@ -116,7 +116,8 @@ std::shared_ptr<const HybridCalibration> hybrid_calibration(const Scenario& sc, 
     out->scan_samples += r.samples;
     out->simulated_time += r.simulated_time;
     if (h.capstan_friction) {
-      out->capstan.push_back(statics::identify_capstan_friction(probot, st, out->tables.back(), psi0));
+      out->capstan.push_back(statics::identify_capstan_friction(
+          probot, st, out->tables.back(), psi0, 0.05, r.configuration_samples > 0 ? &r.configuration : nullptr));
     }
     ++index;
   }

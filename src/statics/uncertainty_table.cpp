@@ -336,73 +336,142 @@ double CapstanFriction::exponent(double theta) const {
 }
 
 CapstanFriction identify_capstan_friction(const model::Robot& robot, int stage, const UncertaintyTable& table,
-                                          const Eigen::Ref<const VecX>& psi_base, double min_force) {
+                                          const Eigen::Ref<const VecX>& psi_base, double min_force,
+                                          const UncertaintyTable* configuration) {
   const model::Stage& st = table_stage(robot, stage, table);
   if (psi_base.size() != 0 && psi_base.size() != robot.num_psi()) {
     throw InputError("capstan friction: psi_base must have " + std::to_string(robot.num_psi()) + " values");
   }
   if (!(min_force >= 0.0)) throw InputError("capstan friction: min_force must be >= 0");
   const UncertaintyGrid& g = table.grid();
+  if (configuration != nullptr) {
+    const UncertaintyGrid& c = configuration->grid();
+    if (configuration->num_values() != 2 || c.theta_cells != g.theta_cells || c.delta_cells != g.delta_cells ||
+        c.theta_min != g.theta_min || c.theta_max != g.theta_max || c.delta_min != g.delta_min ||
+        c.delta_max != g.delta_max) {
+      throw InputError("capstan friction: the configuration table must hold 2 values per node on the force table's grid");
+    }
+  }
   const MotionDirection B = MotionDirection::kBending, S = MotionDirection::kStraightening;
   // A loaded table carries no sample weights: every node counts as sampled.
   double total = 0.0;
   for (int i = 0; i < g.theta_nodes(); ++i) {
     for (int j = 0; j < g.delta_nodes(); ++j) total += table.node_weight(B, i, j) + table.node_weight(S, i, j);
   }
+  auto both = [&](int i, int j) { return table.node_weight(B, i, j) > 0.0 && table.node_weight(S, i, j) > 0.0; };
+  // The sweeps of the scan start at the ends of the theta range they cover: there the lines are
+  // still crossing their stick band, not sliding. The first and last node sampled in both
+  // directions of each delta column are left out.
+  auto sampled = [&](int i, int j) {
+    if (!both(i, j)) return false;
+    bool below = false, above = false;
+    for (int k = 0; k < i && !below; ++k) below = both(k, j);
+    for (int k = i + 1; k < g.theta_nodes() && !above; ++k) above = both(k, j);
+    return below && above;
+  };
   StaticsWorkspace sws(robot);
   VecX psi = psi_base.size() ? VecX(psi_base) : robot.psi_home();
-  struct Pair {
-    double bend, diff, sum;  // |Theta|, |tau_s - tau_b|, |tau_s + tau_b|
+  const int it = st.psi_offset, id = it + 1;
+  // One group per node and direction: the lines that qualify, their sensed force, the model force
+  // at the configuration reached and the friction sign; the bend |Theta'| of that configuration.
+  struct Group {
+    double bend = 0.0;
+    std::vector<double> sensed, model, sign;
   };
-  std::vector<Pair> pairs;
+  std::vector<Group> groups;
+  VecX tau_model[2];
+  double bend[2] = {0.0, 0.0};
+  int pairs = 0;
   for (int i = 0; i < g.theta_nodes(); ++i) {
     for (int j = 0; j < g.delta_nodes(); ++j) {
-      if (total > 0.0 && !(table.node_weight(B, i, j) > 0.0 && table.node_weight(S, i, j) > 0.0)) continue;
-      psi[st.psi_offset] = table.node_theta(i);
-      psi[st.psi_offset + 1] = table.node_delta(j);
-      const VecX& tau = actuation_forces(robot, sws, psi, Vec6::Zero());
+      if (total > 0.0 && !sampled(i, j)) continue;
+      psi[it] = table.node_theta(i);
+      psi[id] = table.node_delta(j);
+      const VecX tau_cmd = actuation_forces(robot, sws, psi, Vec6::Zero()).segment(st.q_offset, st.q_count);
+      // dq/dtheta of the segment's lines at the node (the actuator drives a line when its force
+      // does positive work on it: tau_i q_dot_i > 0; bending is theta_dot < 0).
+      const VecX dq_dtheta = sws.J_joint_scaled.col(it).segment(st.q_offset, st.q_count);
+      for (int d = 0; d < 2; ++d) {
+        VecX p = psi;
+        if (configuration != nullptr) {
+          const auto lag = configuration->node(static_cast<MotionDirection>(d), i, j);
+          p[it] = std::clamp(p[it] + lag[0], robot.psi_min()[it], robot.psi_max()[it]);
+          p[id] += lag[1];
+        }
+        bend[d] = std::abs(model::kTheta0 - p[it]);
+        tau_model[d] = actuation_forces(robot, sws, p, Vec6::Zero()).segment(st.q_offset, st.q_count);
+      }
+      Group grp[2];
       for (int k = 0; k < st.q_count; ++k) {
-        const double tm = tau[st.q_offset + k];
-        const double ts = tm + table.node(S, i, j)[k], tb = tm + table.node(B, i, j)[k];
+        const double tb = tau_cmd[k] + table.node(B, i, j)[k], ts = tau_cmd[k] + table.node(S, i, j)[k];
         if (!(ts * tb > 0.0) || !(std::abs(ts + tb) >= min_force)) continue;
-        pairs.push_back({std::abs(model::kTheta0 - table.node_theta(i)), std::abs(ts - tb), std::abs(ts + tb)});
+        const double sb = -(tb + ts) * dq_dtheta[k] >= 0.0 ? 1.0 : -1.0;
+        const double sensed[2] = {tb, ts}, sign[2] = {sb, -sb};
+        for (int d = 0; d < 2; ++d) {
+          grp[d].sensed.push_back(sensed[d]);
+          grp[d].model.push_back(tau_model[d][k]);
+          grp[d].sign.push_back(sign[d]);
+        }
+      }
+      if (grp[0].sensed.size() < 2) continue;  // the internal load takes one line's worth
+      pairs += static_cast<int>(grp[0].sensed.size());
+      for (int d = 0; d < 2; ++d) {
+        grp[d].bend = bend[d];
+        groups.push_back(std::move(grp[d]));
       }
     }
   }
-  if (pairs.size() < 3) {
-    throw InputError("capstan friction: segment '" + st.name + "': only " + std::to_string(pairs.size()) +
+  if (pairs < 3) {
+    throw InputError("capstan friction: segment '" + st.name + "': only " + std::to_string(pairs) +
                      " node-line pairs with both directions sampled and |tau| >= min_force (3 needed)");
   }
-  // Linear start (tanh k ~ k): diff = (c0 + c1 b) sum, then Gauss-Newton on
-  // r = diff - tanh(c0 + c1 b) sum.
+  // Residuals r_i = y_i - mean(y), y_i = e^{-s_i kappa} tau_i - tau_model,i (the internal load
+  // p = mean(y) eliminated); dr_i/dkappa = y'_i - mean(y'), y'_i = -s_i e^{-s_i kappa} tau_i.
+  auto accumulate = [&](const Vec2& c, Mat2* JtJ, Vec2* Jtr) {
+    double se = 0.0;
+    int n = 0;
+    for (const Group& grp : groups) {
+      const double kappa = c[0] + c[1] * grp.bend;
+      const size_t m = grp.sensed.size();
+      double ym = 0.0, dym = 0.0;
+      for (size_t k = 0; k < m; ++k) {
+        const double e = std::exp(-grp.sign[k] * kappa);
+        ym += e * grp.sensed[k] - grp.model[k];
+        dym += -grp.sign[k] * e * grp.sensed[k];
+      }
+      ym /= static_cast<double>(m);
+      dym /= static_cast<double>(m);
+      for (size_t k = 0; k < m; ++k) {
+        const double e = std::exp(-grp.sign[k] * kappa);
+        const double r = e * grp.sensed[k] - grp.model[k] - ym;
+        const double dr = -grp.sign[k] * e * grp.sensed[k] - dym;
+        se += r * r;
+        ++n;
+        if (JtJ != nullptr) {
+          const Vec2 J(dr, dr * grp.bend);
+          *JtJ += J * J.transpose();
+          *Jtr -= J * r;
+        }
+      }
+    }
+    return std::sqrt(se / std::max(n, 1));
+  };
   Vec2 c = Vec2::Zero();
-  for (int it = 0; it < 20; ++it) {
+  for (int iter = 0; iter < 30; ++iter) {
     Mat2 JtJ = Mat2::Zero();
     Vec2 Jtr = Vec2::Zero();
-    for (const Pair& p : pairs) {
-      const double k = c[0] + c[1] * p.bend;
-      const double th = it == 0 ? 0.0 : std::tanh(k);
-      const double dth = it == 0 ? 1.0 : 1.0 - th * th;
-      const double r = it == 0 ? p.diff : p.diff - th * p.sum;
-      const Vec2 J(dth * p.sum, dth * p.sum * p.bend);
-      JtJ += J * J.transpose();
-      Jtr += J * r;
-    }
+    accumulate(c, &JtJ, &Jtr);
     const Vec2 step = JtJ.ldlt().solve(Jtr);
-    c = it == 0 ? step : Vec2(c + step);
-    if (it > 0 && step.norm() < 1e-12) break;
+    if (!step.allFinite()) break;
+    c += step;
+    if (step.norm() < 1e-13) break;
   }
   CapstanFriction out;
   out.identified = true;
   out.c0 = c[0];
   out.c1 = c[1];
-  out.nodes = static_cast<int>(pairs.size());
-  double se = 0.0;
-  for (const Pair& p : pairs) {
-    const double r = p.diff - std::tanh(c[0] + c[1] * p.bend) * p.sum;
-    se += r * r;
-  }
-  out.rms = std::sqrt(se / static_cast<double>(pairs.size()));
+  out.nodes = pairs;
+  out.rms = accumulate(c, nullptr, nullptr);
   return out;
 }
 

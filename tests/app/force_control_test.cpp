@@ -97,21 +97,21 @@ TEST(ForceRegulation, ForceCalibrationAgainstTheTipSensorReducesTheError) {
 }
 
 TEST(ForceRegulationExperiment, FiguresOfIssue8) {
-  // Tables V.2-V.3 on the plant. The experiment's checks are on the scanned tables alone
-  // (with the friction identified from them): rise <= 1.2 s, overshoot <= 30 % and no contact
-  // lost are met; sse <= 1 g in x and <= 2 g in y are NOT reached with the tables alone
-  // (docs/hybrid.md: 1.7 g in x, 2.0 g in y, seed 1), so those two checks are not required
-  // here. With the force calibration against the tip sensor added, the sse targets are met.
+  // Tables V.2-V.3 on the plant. The experiment's checks are on the scanned tables alone, with
+  // the capstan friction identified from them and the scan's tracked configuration: sse <= 1 g
+  // in x and <= 2 g in y, rise <= 1.2 s, overshoot <= 30 % and no contact lost, all required
+  // (docs/hybrid.md). With the force calibration against the tip sensor added, the sse targets
+  // are met as well.
   ExperimentOptions o;
   o.seed = 1;
   o.quiet = true;
   o.write_files = false;
   const ExperimentResult r = run_experiment("force-regulation", o);
   ASSERT_EQ(r.rows.size(), 12u);
-  for (const CheckResult& c : r.checks) {
-    if (c.name.rfind("force.x.sse", 0) == 0 || c.name.rfind("force.y.sse", 0) == 0) continue;
-    EXPECT_TRUE(c.ok) << c.name << ": " << c.value;
-  }
+  ASSERT_EQ(r.checks.size(), 5u);
+  for (const CheckResult& c : r.checks) EXPECT_TRUE(c.ok) << c.name << ": " << c.value;
+  EXPECT_LE(r.metrics.at("force.x.sse_max_g"), 1.0);
+  EXPECT_LE(r.metrics.at("force.y.sse_max_g"), 2.0);
   EXPECT_LE(r.metrics.at("force.force_calibrated.x.sse_max_g"), 1.0);
   EXPECT_LE(r.metrics.at("force.force_calibrated.y.sse_max_g"), 2.0);
   EXPECT_GT(r.metrics.at("friction.c0"), 0.0);
@@ -134,9 +134,20 @@ TEST(ForceRegulation, CapstanFrictionFromTheScanReducesTheEstimatorError) {
   o.hybrid.kp_force = 10.0;
   o.sensing.direction_band = 0.5 * kDeg;
   const ForceTrialResult additive = run_force_trial(robot, o, 5);
-  o.capstan = statics::identify_capstan_friction(robot, robot.stage_index("seg1"), cal.table, start(robot, 90.0));
+  ASSERT_GT(cal.configuration_samples, 1000);
+  o.capstan = statics::identify_capstan_friction(robot, robot.stage_index("seg1"), cal.table, start(robot, 90.0),
+                                                 0.05, &cal.configuration);
   ASSERT_TRUE(o.capstan.identified);
-  EXPECT_GT(o.capstan.exponent(40.0 * kDeg), 0.0);
+  // The plant's lines (read here to score the identification, never by the estimator): kappa =
+  // mu (wrap + bend), mu = 0.1 over a 45-degree wrap and the backbone's bend. This fast, narrow
+  // scan (2 s sweeps over delta in [-5, 5] deg) identifies c0 = 0.130, c1 = 0.048 /rad (within
+  // 0.034 over 30-70 deg); the additive fit of the two tables without the lag and the internal
+  // load was 0.047 low at 40 deg on the experiment's scan.
+  const model::Stage& st = robot.stage(robot.stage_index("seg1"));
+  for (double th : {30.0, 50.0, 70.0}) {
+    const double plant_kappa = st.segment.line.mu * (st.segment.line.wrap_angle + (90.0 - th) * kDeg);
+    EXPECT_NEAR(o.capstan.exponent(th * kDeg), plant_kappa, 0.035) << "theta " << th << " c0 " << o.capstan.c0 << " c1 " << o.capstan.c1;
+  }
   const ForceTrialResult capstan = run_force_trial(robot, o, 5);
   EXPECT_LT(capstan.estimate_error, 0.8 * additive.estimate_error)
       << "additive " << additive.estimate_error / kGram << " g, capstan " << capstan.estimate_error / kGram << " g";
@@ -149,6 +160,8 @@ TEST(ForceRegulation, CapstanFrictionFromTheScanReducesTheEstimatorError) {
   EXPECT_LT(tracked.sse, 0.5 * o.force);
   RecordProperty("estimate_error_additive_g", std::to_string(additive.estimate_error / kGram));
   RecordProperty("estimate_error_capstan_g", std::to_string(capstan.estimate_error / kGram));
+  RecordProperty("friction_c0", std::to_string(o.capstan.c0));
+  RecordProperty("friction_c1_per_rad", std::to_string(o.capstan.c1));
 }
 
 TEST(CalibrationScan, FrictionMakesTheTwoDirectionsDiffer) {

@@ -476,7 +476,11 @@ TEST(IntrinsicWrenchSensor, CapstanFrictionTakesTheLoadIncrementBackToTheRobotSi
   Probe p(50.0, 0.0);
   statics::StaticsWorkspace sws(p.robot);
   const double c0 = 0.08, c1 = 0.1, preload = 0.4;
-  const double s_bend[3] = {1.0, -1.0, -1.0};  // bending: the actuator drives line 1, the robot 2, 3
+  // The actuator drives a line (+) when its force does positive work on it (bending: theta_dot < 0,
+  // -tau dq/dtheta > 0), the robot (-) otherwise; at theta = 50 deg every line is driven in bending.
+  auto s_bend_at = [&](int k, const VecX& tau) {
+    return -(tau[k] + preload) * sws.J_joint_scaled(1 + k, 1) > 0.0 ? 1.0 : -1.0;
+  };
   statics::UncertaintyTable table(statics::UncertaintyGrid{}, 3, "seg1");
   VecX psi = p.psi;
   for (int i = 0; i < table.grid().theta_nodes(); ++i) {
@@ -488,7 +492,7 @@ TEST(IntrinsicWrenchSensor, CapstanFrictionTakesTheLoadIncrementBackToTheRobotSi
       for (int d = 0; d < 2; ++d) {
         Eigen::Vector3d dev;
         for (int k = 0; k < 3; ++k) {
-          const double s = d == 0 ? s_bend[k] : -s_bend[k];
+          const double s = d == 0 ? s_bend_at(k, tau) : -s_bend_at(k, tau);
           dev[k] = std::exp(s * kappa) * (tau[k] + preload) - tau[k];
         }
         table.set_node(static_cast<statics::MotionDirection>(d), i, j, dev);
@@ -498,6 +502,10 @@ TEST(IntrinsicWrenchSensor, CapstanFrictionTakesTheLoadIncrementBackToTheRobotSi
   // At a node (theta = 50 deg, delta = 0) the tables are exact; the sensed forces under a tip force.
   Vec6 w = Vec6::Zero();
   w[0] = -0.12;
+  const VecX tau_free = statics::actuation_forces(p.robot, sws, p.psi, Vec6::Zero()).segment(1, 3);
+  double s_bend[3];
+  for (int k = 0; k < 3; ++k) s_bend[k] = s_bend_at(k, tau_free);
+  EXPECT_EQ(s_bend[0] + s_bend[1] + s_bend[2], 3.0);
   VecX tau = statics::actuation_forces(p.robot, sws, p.psi, w);
   const double kappa = c0 + c1 * 40.0 * kDeg;
   for (int k = 0; k < 3; ++k) tau[1 + k] = std::exp(s_bend[k] * kappa) * (tau[1 + k] + preload);

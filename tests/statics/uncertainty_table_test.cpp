@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -195,7 +196,6 @@ UncertaintyTable capstan_table(const model::Robot& robot, double c0, double c1, 
   VecX psi = robot.psi_home();
   const int seg = robot.stage_index("seg1");
   const int it = robot.stage(seg).psi_offset;
-  const double s_straighten[3] = {-1.0, 1.0, 1.0};
   for (int i = 0; i < g.theta_nodes(); ++i) {
     for (int j = 0; j < g.delta_nodes(); ++j) {
       psi[it] = node_theta(g, i);
@@ -206,7 +206,10 @@ UncertaintyTable capstan_table(const model::Robot& robot, double c0, double c1, 
         if (partial && d == 0 && i % 3 == 0) continue;  // unsampled nodes keep a zero deviation
         Eigen::Vector3d dev;
         for (int k = 0; k < 3; ++k) {
-          const double s = d == 1 ? s_straighten[k] : -s_straighten[k];
+          // The actuator drives a line (+) when its force does positive work on it: bending is
+          // theta_dot < 0, so -tau dq/dtheta > 0; the robot drives it (-) the other way.
+          const double s_bend = -(tau[k] + 0.4) * sws.J_joint_scaled(1 + k, it) > 0.0 ? 1.0 : -1.0;
+          const double s = d == 0 ? s_bend : -s_bend;
           dev[k] = std::exp(s * kappa) * (tau[k] + 0.4) - tau[k];
         }
         if (sample) {
@@ -245,6 +248,59 @@ TEST(CapstanFriction, IdentifiedFromTheTwoDirectionTables) {
       statics::identify_capstan_friction(robot, seg, capstan_table(robot, 0.0, 0.0, false, false));
   EXPECT_NEAR(none.c0, 0.0, 1e-9);
   EXPECT_NEAR(none.c1, 0.0, 1e-9);
+}
+
+// The scan's two sweeps do not reach the commanded configuration: the lines' compliance and
+// backlash leave each direction lagging its own way, and the lines' internal load differs
+// between the directions. Both are separated from the friction when the scan's tracked
+// configuration is given; without it the lag is read as friction.
+TEST(CapstanFriction, ConfigurationLagAndInternalLoadAreSeparatedFromTheFriction) {
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const int seg = robot.stage_index("seg1");
+  const int it = robot.stage(seg).psi_offset;
+  const double c0 = 0.08, c1 = 0.1, deg = M_PI / 180.0;
+  const double lag[2] = {1.3 * deg, -2.0 * deg}, internal[2] = {0.4, 0.5};  // bending, straightening
+  UncertaintyGrid g;
+  g.delta_min = -15.0 * deg;
+  g.delta_max = 15.0 * deg;
+  g.delta_cells = 6;
+  UncertaintyTable t(g, 3, "seg1"), conf(g, 2, "seg1");
+  statics::StaticsWorkspace sws(robot);
+  VecX psi = robot.psi_home();
+  for (int i = 0; i < g.theta_nodes(); ++i) {
+    for (int j = 0; j < g.delta_nodes(); ++j) {
+      psi[it] = node_theta(g, i);
+      psi[it + 1] = node_delta(g, j);
+      const VecX tau_cmd = statics::actuation_forces(robot, sws, psi, Vec6::Zero()).segment(1, 3);
+      for (int d = 0; d < 2; ++d) {
+        VecX reached = psi;
+        reached[it] = std::clamp(psi[it] + lag[d], robot.psi_min()[it], robot.psi_max()[it]);
+        const Eigen::Vector2d l(reached[it] - psi[it], 0.0);
+        conf.set_node(static_cast<MotionDirection>(d), i, j, l);
+        const VecX tau = statics::actuation_forces(robot, sws, reached, Vec6::Zero()).segment(1, 3);
+        const double kappa = c0 + c1 * std::abs(M_PI / 2 - reached[it]);
+        Eigen::Vector3d dev;
+        for (int k = 0; k < 3; ++k) {
+          const double s_bend = -(tau[k] + internal[d]) * sws.J_joint_scaled(1 + k, it) > 0.0 ? 1.0 : -1.0;
+          const double s = d == 0 ? s_bend : -s_bend;
+          dev[k] = std::exp(s * kappa) * (tau[k] + internal[d]) - tau_cmd[k];
+        }
+        t.set_node(static_cast<MotionDirection>(d), i, j, dev);
+      }
+    }
+  }
+  const statics::CapstanFriction f = statics::identify_capstan_friction(robot, seg, t, VecX(), 0.05, &conf);
+  EXPECT_NEAR(f.c0, c0, 1e-6);
+  EXPECT_NEAR(f.c1, c1, 1e-6);
+  EXPECT_LT(f.rms, 1e-6);
+  const statics::CapstanFriction blind = statics::identify_capstan_friction(robot, seg, t);
+  EXPECT_GT(std::abs(blind.exponent(40.0 * deg) - f.exponent(40.0 * deg)), 0.01)
+      << "without the lag: c0 " << blind.c0 << ", c1 " << blind.c1;
+  // A configuration table of another grid or size is rejected.
+  UncertaintyTable other(UncertaintyGrid{}, 2, "seg1");
+  EXPECT_THROW(statics::identify_capstan_friction(robot, seg, t, VecX(), 0.05, &other), InputError);
+  UncertaintyTable three(g, 3, "seg1");
+  EXPECT_THROW(statics::identify_capstan_friction(robot, seg, t, VecX(), 0.05, &three), InputError);
 }
 
 TEST(CapstanFriction, BadInputIsRejected) {

@@ -23,7 +23,10 @@ namespace tendril::app {
 /// The Ch. V workspace scan: for each delta (delta_min ... delta_max by delta_step) the segment
 /// is bent at constant speed from theta_max to theta_min in sweep_time (the bending table) and
 /// back (the straightening table), in free space with the model's compensation; the deviation
-/// tau_sensed - tau_model(Psi_cmd) is recorded at sample_rate (V.14).
+/// tau_sensed - tau_model(Psi_cmd) is recorded at sample_rate (V.14). With record_configuration
+/// and EM trackers on the segment's base and end disks, the configuration the trackers report
+/// (III.9-III.11) is recorded as well, as its deviation from the command (the configuration lag
+/// of each direction of motion, which the capstan identification needs).
 struct CalibrationScanOptions {
   std::string segment = "seg1";
   double delta_min = -1.5707963267948966;  ///< [rad]
@@ -35,6 +38,7 @@ struct CalibrationScanOptions {
   double sample_rate = 200.0;              ///< [Hz]
   double joint_rate = 1000.0;              ///< [Hz] plant step
   VecX psi_base;                           ///< the other coordinates (empty: home)
+  bool record_configuration = true;        ///< also record the tracked configuration
   statics::UncertaintyGrid grid;
 
   bool is_valid(const model::Robot& robot, std::string* why) const;
@@ -42,6 +46,10 @@ struct CalibrationScanOptions {
 
 struct CalibrationScanResult {
   statics::UncertaintyTable table;
+  /// Tracked minus commanded [theta, delta] [rad] per node and direction of motion, on the
+  /// table's grid (2 values per node; all zero and configuration_samples = 0 without trackers).
+  statics::UncertaintyTable configuration;
+  int configuration_samples = 0;
   int samples = 0;
   int empty_nodes = 0;        ///< nodes (both directions) that received no sample
   double simulated_time = 0.0; ///< [s]

@@ -109,24 +109,32 @@ struct CapstanFriction {
   bool identified = false;
   double c0 = 0.0;   ///< [-]
   double c1 = 0.0;   ///< [1/rad]
-  int nodes = 0;     ///< node-line pairs the fit used
-  double rms = 0.0;  ///< fit residual of |tau_s - tau_b| [N]
+  int nodes = 0;     ///< node-line pairs the fit used (both directions counted once)
+  double rms = 0.0;  ///< fit residual of the robot-side forces without their internal load [N]
   double exponent(double theta) const;  ///< kappa at the segment's theta [rad]
 };
 
 /// Identifies the capstan friction of a segment from its two direction tables (the Ch. V
-/// free-space scan, V.14): at a node the sensed forces of the two directions are
-/// tau_d = tau_model + lambda_d = e^{s_d kappa} tau_r with s_b = -s_s (the lines slide the other
-/// way), so |tau_s - tau_b| = tanh(kappa) |tau_s + tau_b|. c0, c1 are fitted by least squares
-/// (Gauss-Newton on that relation) over the nodes sampled in both directions where
-/// |tau_s + tau_b| >= min_force and both directions have the same sign. tau_model is the
-/// free-space actuation force (V.11, w = 0) at psi_base with the node's theta, delta (psi_base
-/// empty: home). Throws InputError for a stage that is not the table's segment, or when fewer
-/// than 3 node-line pairs qualify.
+/// free-space scan, V.14; derivation: docs/hybrid.md). At a node the lines of direction d carry
+///   tau_d,i = tau_model,i(Psi_d) + lambda_d,i = e^{s_d,i kappa} (tau_model,i(Psi_d') + p_d),
+/// tau_model the free-space actuation forces (V.11, w = 0, minimum norm: no internal load),
+/// Psi_d' the configuration the plant reached in direction d (the command plus the lag the
+/// scan's trackers recorded in `configuration`, 2 values per node: tracked - commanded theta,
+/// delta; null: no lag), p_d the internal load of the lines (the null space of J_joint^T, the
+/// same on every line; it is not the same in the two directions) and s_d,i = +1 for a line the
+/// actuator drives in d (the direction with the larger |tau_d,i|), -1 in the other. c0, c1 of
+/// kappa(Theta) = c0 + c1 |Theta'| are fitted by Gauss-Newton on the residuals
+/// e^{-s kappa} tau_d,i - tau_model,i(Psi_d') - p_d with p_d eliminated (its least-squares
+/// value), over the nodes sampled in both directions and the lines whose two forces have the
+/// same sign and |tau_s + tau_b| >= min_force (at least two lines per node and direction).
+/// psi_base: the other coordinates (empty: home). Throws InputError for a stage that is not the
+/// table's segment, a configuration table of another grid or size, or fewer than 3 node-line
+/// pairs.
 CapstanFriction identify_capstan_friction(const model::Robot& robot, int stage,
                                           const UncertaintyTable& table,
                                           const Eigen::Ref<const VecX>& psi_base = VecX(),
-                                          double min_force = 0.05);
+                                          double min_force = 0.05,
+                                          const UncertaintyTable* configuration = nullptr);
 
 /// Writes the table's lambda for a segment stage at psi into that stage's slice of lambda (m);
 /// other entries are left alone. No allocation.

@@ -47,7 +47,8 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   res.metrics["calibration.samples"] = cal.samples;
   res.metrics["calibration.simulated_time_s"] = cal.simulated_time;
   const statics::CapstanFriction capstan =
-      statics::identify_capstan_friction(robot, robot.stage_index("seg1"), cal.table, scan.psi_base);
+      statics::identify_capstan_friction(robot, robot.stage_index("seg1"), cal.table, scan.psi_base, 0.05,
+                                         cal.configuration_samples > 0 ? &cal.configuration : nullptr);
   res.metrics["friction.c0"] = capstan.c0;
   res.metrics["friction.c1_per_rad"] = capstan.c1;
   res.metrics["friction.fit_rms_n"] = capstan.rms;
