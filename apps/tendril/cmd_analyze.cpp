@@ -52,7 +52,7 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   }
   if (o.no_baseline) opts.smd.baseline_time = 0.0;
   if (!sensing::contact_frame_from_name(o.contact_model, opts.contact.frame))
-    throw ArgError("--contact-model", "must be auto, base, world or normal, got '" + o.contact_model + "'");
+    throw ArgError("--contact-model", "must be auto, base, world, normal or elastic, got '" + o.contact_model + "'");
   std::string why;
   if (!opts.smd.filter.is_valid(&why)) throw ArgError("--window", why);
   if (!opts.is_valid(&why)) throw ArgError("analyze collision", why);
@@ -183,9 +183,10 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   cmd->add_option("--epsilon", o->epsilon, "Fixed SMD threshold [m] instead of the adaptive one");
   cmd->add_flag("--no-baseline", o->no_baseline, "Test the raw SMD of IV.14 (no bias baseline)");
   cmd->add_option("--contact-model", o->contact_model,
-                  "Algorithm 5's contact model: auto (default: base or world, the better fit), "
+                  "Algorithm 5's contact model: auto (default: base or elastic, the better fit), "
                   "base (A2, fixed in the segment's base), world (fixed in the tracker frame), "
-                  "normal (blocked along the push direction only)");
+                  "normal (blocked along the push direction only), elastic (fixed in the tracker "
+                  "frame, the proximal part bending under the contact force)");
   ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
 }
 
