@@ -19,4 +19,5 @@ tendril_layer(app
     ${TENDRIL_REPORT_BUNDLE_CPP}
   DEPS tendril::math tendril::model tendril::kinematics tendril::statics tendril::control tendril::sensing tendril::hal tendril::sim
   PRIVATE_DEPS $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> yaml-cpp)
-target_include_directories(tendril_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The YAML readers shared with the robot loader (src/model/yaml_reader.hpp, not installed).
+target_include_directories(tendril_app PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/model)

@@ -23,6 +23,7 @@
 #include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
 #include "tendril/model/robot.hpp"
+#include "yaml_reader.hpp"
 
 namespace tendril::app {
 
@@ -41,27 +42,38 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// What applies to the whole file: where it came from, its units, and the overrides applied.
-struct Context {
-  std::string source;
+/// What applies to the whole file: its source, units and overrides, and the folder that relative
+/// paths in it start from.
+struct Context : model::yaml::Context {
   std::string base_dir;
-  double length_divisor = 1.0;  // file length unit -> m: divide (exact for mm: correctly rounded)
-  bool degrees = false;
-  std::vector<std::pair<std::string, std::string>>
-      overrides;  // (field path set, the --set argument)
 };
 
-/// A YAML node with the path of the field it holds and the 1-based line to report.
-struct Field {
-  YAML::Node node;
-  std::string path;
-  int line = 1;
-};
+using model::yaml::check_sign;
+using model::yaml::child_path;
+using model::yaml::describe;
+using model::yaml::fail;
+using model::yaml::Field;
+using model::yaml::fmt;
+using model::yaml::index_path;
+using model::yaml::join;
+using model::yaml::line_of;
+using model::yaml::MapReader;
+using model::yaml::read_angle;
+using model::yaml::read_bool;
+using model::yaml::read_choice;
+using model::yaml::read_length;
+using model::yaml::read_list;
+using model::yaml::read_number;
+using model::yaml::read_position;
+using model::yaml::read_rotation_matrix;
+using model::yaml::read_rpy;
+using model::yaml::read_si;
+using model::yaml::read_string;
+using model::yaml::read_unit_axis;
+using model::yaml::rpy_matrix;
+using model::yaml::Sign;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRateTolerance = 1e-9;  // relative: joint / rate must be this close to an integer
-constexpr double kRotationTolerance = 1e-6;  // |R^T R - I| accepted for a given rotation matrix
-constexpr double kUnitTolerance = 1e-6;      // |‖axis‖ - 1| accepted (then normalised)
 constexpr double kQuaternionTolerance =
     1e-3;  // |‖q‖ - 1| accepted in a master CSV (then normalised)
 
@@ -137,12 +149,6 @@ const std::set<std::string>& schema_lists() {
   return lists;
 }
 
-std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
-  std::string out;
-  for (size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
-  return out;
-}
-
 std::vector<std::string> sorted(std::vector<std::string> v) {
   std::sort(v.begin(), v.end());
   return v;
@@ -150,182 +156,6 @@ std::vector<std::string> sorted(std::vector<std::string> v) {
 
 const std::vector<std::string>& allowed_keys(const std::string& schema_path) {
   return schema_maps().at(schema_path);
-}
-
-std::string child_path(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-
-std::string index_path(const std::string& path, size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-// ---- errors ----
-
-/// True when `path` is `prefix` or lies below it.
-bool covers(const std::string& prefix, const std::string& path) {
-  if (path.rfind(prefix, 0) != 0) return false;
-  return path.size() == prefix.size() || path[prefix.size()] == '.' || path[prefix.size()] == '[';
-}
-
-int line_of(const YAML::Node& n, int fallback) {
-  if (!n.IsDefined() || n.IsNull()) return fallback;
-  const int l = n.Mark().line;
-  return l >= 0 ? l + 1 : fallback;
-}
-
-[[noreturn]] void fail(const Context& c, int line, const std::string& path,
-                       const std::string& rule) {
-  for (auto it = c.overrides.rbegin(); it != c.overrides.rend(); ++it) {
-    if (covers(it->first, path))
-      throw InputError(c.source + ": --set " + it->second + ": " + path + ": " + rule);
-  }
-  throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
-}
-
-[[noreturn]] void fail(const Context& c, const Field& f, const std::string& rule) {
-  fail(c, f.line, f.path, rule);
-}
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    case YAML::NodeType::Scalar:
-      return (n.Tag() == "!" ? "the string \"" : "'") + n.Scalar() + (n.Tag() == "!" ? "\"" : "'");
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
-/// The keys of a mapping, checked against the allowed ones (unknown and duplicate keys fail).
-class MapReader {
- public:
-  MapReader(const Context& c, const Field& f, const std::vector<std::string>& allowed)
-      : c_(c), f_(f) {
-    if (!f.node.IsMap())
-      fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
-    for (auto it = f.node.begin(); it != f.node.end(); ++it) {
-      const int key_line = line_of(it->first, f.line);
-      if (!it->first.IsScalar()) fail(c, key_line, f.path, "keys must be plain names");
-      const std::string key = it->first.Scalar();
-      const std::string path = child_path(f.path, key);
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        fail(c, key_line, path, "unknown key (allowed here: " + join(sorted(allowed)) + ")");
-      }
-      if (fields_.count(key)) {
-        fail(c, key_line, path,
-             "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
-      }
-      fields_[key] = Field{it->second, path, line_of(it->second, key_line)};
-    }
-  }
-
-  std::optional<Field> optional(const std::string& key) const {
-    const auto it = fields_.find(key);
-    if (it == fields_.end()) return std::nullopt;
-    return it->second;
-  }
-
-  Field required(const std::string& key, const std::string& hint = "") const {
-    const auto it = fields_.find(key);
-    if (it == fields_.end()) {
-      fail(c_, f_.line, child_path(f_.path, key),
-           "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
-    }
-    return it->second;
-  }
-
-  /// Fails if the key is present: it does not apply here (`rule` says why).
-  void forbid(const std::string& key, const std::string& rule) const {
-    if (const auto f = optional(key)) fail(c_, *f, rule);
-  }
-
-  const Field& field() const { return f_; }
-
- private:
-  const Context& c_;
-  Field f_;
-  std::map<std::string, Field> fields_;
-};
-
-// ---- scalars ----
-
-double read_number(const Context& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!")
-    fail(c, f, "must be a number (got " + describe(f.node) + ")");
-  double v = 0.0;
-  try {
-    v = f.node.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(c, f, "must be a number (got " + describe(f.node) + ")");
-  }
-  if (!std::isfinite(v)) fail(c, f, "must be a finite number (got " + f.node.Scalar() + ")");
-  return v;
-}
-
-enum class Sign { kAny, kPositive, kNonNegative };
-
-double check_sign(const Context& c, const Field& f, double v, Sign sign) {
-  if (sign == Sign::kPositive && !(v > 0.0))
-    fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
-  if (sign == Sign::kNonNegative && !(v >= 0.0))
-    fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
-  return v;
-}
-
-/// A quantity that is the same in every file (s, Hz, N, N/m, gains).
-double read_si(const Context& c, const Field& f, Sign sign = Sign::kAny) {
-  return check_sign(c, f, read_number(c, f), sign);
-}
-
-/// A length (or a length per second, per second squared) in the file's unit, returned in m.
-/// Division by 1000 is correctly rounded: "1.5" mm gives exactly the double nearest 0.0015.
-double read_length(const Context& c, const Field& f, Sign sign = Sign::kAny) {
-  return check_sign(c, f, read_number(c, f), sign) / c.length_divisor;
-}
-
-/// An angle (or an angular rate) in the file's unit, returned in rad; x / 180 * pi is exact for
-/// multiples of 90 deg.
-double read_angle(const Context& c, const Field& f, Sign sign = Sign::kAny) {
-  const double v = check_sign(c, f, read_number(c, f), sign);
-  return c.degrees ? v / 180.0 * kPi : v;
-}
-
-bool read_bool(const Context& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!")
-    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
-  try {
-    return f.node.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
-  }
-}
-
-std::string read_string(const Context& c, const Field& f) {
-  if (!f.node.IsScalar()) fail(c, f, "must be a text (got " + describe(f.node) + ")");
-  return f.node.Scalar();
-}
-
-std::string read_choice(const Context& c, const Field& f, const std::string& what,
-                        const std::vector<std::string>& allowed) {
-  const std::string s = read_string(c, f);
-  if (std::find(allowed.begin(), allowed.end(), s) == allowed.end()) {
-    fail(c, f, "unknown " + what + " '" + s + "' (allowed: " + join(allowed) + ")");
-  }
-  return s;
 }
 
 std::uint64_t read_seed(const Context& c, const Field& f) {
@@ -343,63 +173,6 @@ std::uint64_t read_seed(const Context& c, const Field& f) {
 }
 
 // ---- lists ----
-
-std::vector<Field> read_list(const Context& c, const Field& f, const std::string& what,
-                             size_t exact = 0) {
-  if (!f.node.IsSequence()) fail(c, f, "must be " + what + " (got " + describe(f.node) + ")");
-  if (exact != 0 && f.node.size() != exact) {
-    fail(c, f, "must be " + what + " (got " + std::to_string(f.node.size()) + " items)");
-  }
-  std::vector<Field> out;
-  for (size_t i = 0; i < f.node.size(); ++i) {
-    out.push_back(Field{f.node[i], index_path(f.path, i), line_of(f.node[i], f.line)});
-  }
-  return out;
-}
-
-Vec3 read_position(const Context& c, const Field& f) {
-  const std::vector<Field> items = read_list(c, f, "a list of 3 lengths [x, y, z]", 3);
-  return Vec3(read_length(c, items[0]), read_length(c, items[1]), read_length(c, items[2]));
-}
-
-Vec3 read_rpy(const Context& c, const Field& f) {
-  const std::vector<Field> items = read_list(c, f, "a list of 3 angles [roll, pitch, yaw]", 3);
-  return Vec3(read_angle(c, items[0]), read_angle(c, items[1]), read_angle(c, items[2]));
-}
-
-/// R = Rot(yaw, z) Rot(pitch, y) Rot(roll, x).
-Mat3 rpy_matrix(const Vec3& rpy) {
-  return math::rot_z(rpy[2]) * math::rot_y(rpy[1]) * math::rot_x(rpy[0]);
-}
-
-/// A unit direction (normalised when within kUnitTolerance of unit length).
-Vec3 read_unit_axis(const Context& c, const Field& f) {
-  const std::vector<Field> items = read_list(c, f, "a list of 3 numbers [x, y, z]", 3);
-  const Vec3 axis(read_number(c, items[0]), read_number(c, items[1]), read_number(c, items[2]));
-  const double n = axis.norm();
-  if (!(std::abs(n - 1.0) <= kUnitTolerance))
-    fail(c, f, "must be a unit vector (got norm " + fmt(n) + ")");
-  return axis / n;
-}
-
-Mat3 read_rotation_matrix(const Context& c, const Field& f) {
-  const std::vector<Field> rows = read_list(c, f, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
-  Mat3 R;
-  for (int i = 0; i < 3; ++i) {
-    const std::vector<Field> row =
-        read_list(c, rows[static_cast<size_t>(i)], "a row of 3 numbers", 3);
-    for (int j = 0; j < 3; ++j) R(i, j) = read_number(c, row[static_cast<size_t>(j)]);
-  }
-  const double err = (R.transpose() * R - Mat3::Identity()).norm();
-  if (!(err < kRotationTolerance)) {
-    fail(c, f,
-         "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " +
-             fmt(kRotationTolerance) + ")");
-  }
-  if (!(R.determinant() > 0.0))
-    fail(c, f, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
-  return R;
-}
 
 /// A rotation given as [roll, pitch, yaw] (angles) or as a 3 x 3 matrix (3 rows).
 Mat3 read_rotation(const Context& c, const Field& f) {

@@ -8,5 +8,5 @@ tendril_embed_texts(OUTPUT ${tendril_generated} NAMESPACE tendril::model::detail
 
 # yaml-cpp is PRIVATE: no public header includes it, so consumers of the installed package need
 # no yaml-cpp headers (the static library still links it, hence find_dependency in the config).
-tendril_layer(model SOURCES robot.cpp loader.cpp ${tendril_generated}
+tendril_layer(model SOURCES robot.cpp loader.cpp yaml_reader.cpp ${tendril_generated}
   DEPS tendril::math PRIVATE_DEPS yaml-cpp)

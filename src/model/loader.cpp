@@ -18,6 +18,7 @@
 
 #include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
+#include "yaml_reader.hpp"
 
 namespace tendril::model {
 
@@ -31,199 +32,38 @@ extern const int kNumBuiltinRobots;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kUnitAxisTolerance = 1e-6;  // |‖axis‖ - 1| accepted (then normalised)
-constexpr double kRotationTolerance = 1e-6;  // ‖RᵀR - I‖ accepted (then projected onto SO(3))
 constexpr double kSameAngleTolerance = 1e-9;  // [rad]
 constexpr double kOppositeTolerance = 1e-6;   // [rad], as Robot checks
 
-/// What applies to the whole file: where it came from and its units.
-struct FileContext {
-  std::string source;
-  double length_divisor = 1.0;  // file length unit -> m: divide (exact for mm: correctly rounded)
-  bool degrees = false;
-};
-
-/// A YAML node with the path of the field it holds and the 1-based line to report.
-struct Field {
-  YAML::Node node;
-  std::string path;
-  int line = 1;
-};
-
-[[noreturn]] void fail(const FileContext& c, int line, const std::string& path,
-                       const std::string& rule) {
-  throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
-}
-
-[[noreturn]] void fail(const FileContext& c, const Field& f, const std::string& rule) {
-  fail(c, f.line, f.path, rule);
-}
-
-/// 1-based line of a node; null nodes have no reliable mark, so the caller's line is used.
-int line_of(const YAML::Node& n, int fallback) {
-  if (!n.IsDefined() || n.IsNull()) return fallback;
-  const int l = n.Mark().line;
-  return l >= 0 ? l + 1 : fallback;
-}
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    case YAML::NodeType::Scalar:
-      return (n.Tag() == "!" ? "the string \"" : "'") + n.Scalar() + (n.Tag() == "!" ? "\"" : "'");
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-std::string join(const std::vector<std::string>& items, const std::string& sep = ", ") {
-  std::string out;
-  for (size_t i = 0; i < items.size(); ++i) out += (i ? sep : "") + items[i];
-  return out;
-}
-
-std::string index_path(const std::string& path, size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-/// The keys of a mapping, checked against the allowed ones (unknown and duplicate keys fail).
-class MapReader {
- public:
-  MapReader(const FileContext& c, const Field& f, std::vector<std::string> allowed)
-      : c_(c), f_(f), allowed_(std::move(allowed)) {
-    if (!f.node.IsMap())
-      fail(c, f, "must be a mapping of keys to values (got " + describe(f.node) + ")");
-    for (auto it = f.node.begin(); it != f.node.end(); ++it) {
-      const int key_line = line_of(it->first, f.line);
-      if (!it->first.IsScalar()) fail(c, key_line, f.path, "keys must be plain names");
-      const std::string key = it->first.Scalar();
-      const std::string path = child_path(key);
-      if (std::find(allowed_.begin(), allowed_.end(), key) == allowed_.end()) {
-        std::vector<std::string> sorted = allowed_;
-        std::sort(sorted.begin(), sorted.end());
-        fail(c, key_line, path, "unknown key (allowed here: " + join(sorted) + ")");
-      }
-      if (fields_.count(key)) {
-        fail(c, key_line, path,
-             "duplicate key (first given at line " + std::to_string(fields_[key].line) + ")");
-      }
-      fields_[key] = Field{it->second, path, line_of(it->second, key_line)};
-    }
-  }
-
-  bool has(const std::string& key) const { return fields_.count(key) != 0; }
-
-  std::optional<Field> optional(const std::string& key) const {
-    const auto it = fields_.find(key);
-    if (it == fields_.end()) return std::nullopt;
-    return it->second;
-  }
-
-  Field required(const std::string& key, const std::string& hint = "") const {
-    const auto it = fields_.find(key);
-    if (it == fields_.end()) {
-      fail(c_, f_.line, child_path(key),
-           "required field is missing" + (hint.empty() ? "" : " (" + hint + ")"));
-    }
-    return it->second;
-  }
-
-  /// Fails if the key is present: it does not apply here (why: `rule`).
-  void forbid(const std::string& key, const std::string& rule) const {
-    if (const auto f = optional(key)) fail(c_, *f, rule);
-  }
-
-  const Field& field() const { return f_; }
-
- private:
-  std::string child_path(const std::string& key) const {
-    return f_.path.empty() ? key : f_.path + "." + key;
-  }
-
-  const FileContext& c_;
-  Field f_;
-  std::vector<std::string> allowed_;
-  std::map<std::string, Field> fields_;
-};
-
-// ---- scalars ----
-
-double read_number(const FileContext& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!")
-    fail(c, f, "must be a number (got " + describe(f.node) + ")");
-  double v = 0.0;
-  try {
-    v = f.node.as<double>();
-  } catch (const YAML::Exception&) {
-    fail(c, f, "must be a number (got " + describe(f.node) + ")");
-  }
-  if (!std::isfinite(v)) fail(c, f, "must be finite (got " + f.node.Scalar() + ")");
-  return v;
-}
-
-enum class Sign { kAny, kPositive, kNonNegative };
-
-double check_sign(const FileContext& c, const Field& f, double v, Sign sign) {
-  if (sign == Sign::kPositive && !(v > 0.0))
-    fail(c, f, "must be positive (got " + f.node.Scalar() + ")");
-  if (sign == Sign::kNonNegative && !(v >= 0.0)) {
-    fail(c, f, "must not be negative (got " + f.node.Scalar() + ")");
-  }
-  return v;
-}
-
-/// A length in the file's unit, returned in m.
-double read_length(const FileContext& c, const Field& f, Sign sign = Sign::kAny) {
-  return check_sign(c, f, read_number(c, f), sign) / c.length_divisor;
-}
+using yaml::check_sign;
+using yaml::Context;
+using yaml::describe;
+using yaml::fail;
+using yaml::Field;
+using yaml::fmt;
+using yaml::index_path;
+using yaml::join;
+using yaml::line_of;
+using yaml::MapReader;
+using yaml::read_angle;
+using yaml::read_bool;
+using yaml::read_integer;
+using yaml::read_length;
+using yaml::read_list;
+using yaml::read_number;
+using yaml::read_position;
+using yaml::read_si;
+using yaml::read_string;
+using yaml::Sign;
 
 /// An area in the file's unit squared, returned in m^2.
-double read_area(const FileContext& c, const Field& f) {
+double read_area(const Context& c, const Field& f) {
   return check_sign(c, f, read_number(c, f), Sign::kPositive) /
          (c.length_divisor * c.length_divisor);
 }
 
-/// An angle in the file's unit, returned in rad. x/180 * pi is exact for multiples of 90 deg.
-double read_angle(const FileContext& c, const Field& f, Sign sign = Sign::kAny) {
-  const double v = check_sign(c, f, read_number(c, f), sign);
-  return c.degrees ? v / 180.0 * kPi : v;
-}
-
-/// A quantity that is the same in every file (Pa, N, friction coefficients).
-double read_si(const FileContext& c, const Field& f, Sign sign) {
-  return check_sign(c, f, read_number(c, f), sign);
-}
-
-int read_integer(const FileContext& c, const Field& f) {
-  const double v = read_number(c, f);
-  if (v != std::floor(v)) fail(c, f, "must be an integer (got " + f.node.Scalar() + ")");
-  if (std::abs(v) > 1e6) fail(c, f, "is out of range (got " + f.node.Scalar() + ")");
-  return static_cast<int>(v);
-}
-
-bool read_bool(const FileContext& c, const Field& f) {
-  if (!f.node.IsScalar() || f.node.Tag() == "!")
-    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
-  try {
-    return f.node.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail(c, f, "must be true or false (got " + describe(f.node) + ")");
-  }
-}
-
-std::string read_string(const FileContext& c, const Field& f) {
-  if (!f.node.IsScalar()) fail(c, f, "must be a text (got " + describe(f.node) + ")");
-  return f.node.Scalar();
-}
-
 /// Names end up in coordinate names ("seg1.theta") and interface names ("seg1.b1/position").
-std::string read_name(const FileContext& c, const Field& f) {
+std::string read_name(const Context& c, const Field& f) {
   const std::string s = read_string(c, f);
   const auto ok_char = [](char ch) {
     return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
@@ -241,27 +81,9 @@ std::string read_name(const FileContext& c, const Field& f) {
 
 // ---- lists ----
 
-std::vector<Field> read_list(const FileContext& c, const Field& f, const std::string& what,
-                             size_t exact = 0) {
-  if (!f.node.IsSequence()) fail(c, f, "must be " + what + " (got " + describe(f.node) + ")");
-  if (exact != 0 && f.node.size() != exact) {
-    fail(c, f, "must be " + what + " (got " + std::to_string(f.node.size()) + " items)");
-  }
-  std::vector<Field> out;
-  for (size_t i = 0; i < f.node.size(); ++i) {
-    out.push_back(Field{f.node[i], index_path(f.path, i), line_of(f.node[i], f.line)});
-  }
-  return out;
-}
-
-Vec3 read_position(const FileContext& c, const Field& f) {
-  const std::vector<Field> items = read_list(c, f, "a list of 3 lengths [x, y, z]", 3);
-  return Vec3(read_length(c, items[0]), read_length(c, items[1]), read_length(c, items[2]));
-}
-
 /// [min, max] with min < max; `read` converts one item.
 template <typename Read>
-std::pair<double, double> read_limits(const FileContext& c, const Field& f, Read read) {
+std::pair<double, double> read_limits(const Context& c, const Field& f, Read read) {
   const std::vector<Field> items = read_list(c, f, "a list [min, max]", 2);
   const double lo = read(items[0]);
   const double hi = read(items[1]);
@@ -273,61 +95,32 @@ std::pair<double, double> read_limits(const FileContext& c, const Field& f, Read
   return {lo, hi};
 }
 
-std::pair<double, double> read_length_limits(const FileContext& c, const Field& f) {
+std::pair<double, double> read_length_limits(const Context& c, const Field& f) {
   return read_limits(c, f, [&](const Field& x) { return read_length(c, x); });
 }
 
-std::pair<double, double> read_angle_limits(const FileContext& c, const Field& f) {
+std::pair<double, double> read_angle_limits(const Context& c, const Field& f) {
   return read_limits(c, f, [&](const Field& x) { return read_angle(c, x); });
-}
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
 }
 
 // ---- poses ----
 
 /// position + (rpy | rotation). rpy = [roll, pitch, yaw]: R = Rot(yaw, z) Rot(pitch, y) Rot(roll,
 /// x).
-Pose read_pose_fields(const FileContext& c, const MapReader& m) {
+Pose read_pose_fields(const Context& c, const MapReader& m) {
   Pose X;
   if (const auto p = m.optional("position")) X.p = read_position(c, *p);
   const auto rpy = m.optional("rpy");
   const auto rot = m.optional("rotation");
   if (rpy && rot) fail(c, *rot, "give either rpy or rotation, not both");
-  if (rpy) {
-    const std::vector<Field> a = read_list(c, *rpy, "a list of 3 angles [roll, pitch, yaw]", 3);
-    X.R = math::rot_z(read_angle(c, a[2])) * math::rot_y(read_angle(c, a[1])) *
-          math::rot_x(read_angle(c, a[0]));
-  }
-  if (rot) {
-    const std::vector<Field> rows =
-        read_list(c, *rot, "a 3 x 3 matrix given as 3 rows of 3 numbers", 3);
-    Mat3 R;
-    for (int i = 0; i < 3; ++i) {
-      const std::vector<Field> row =
-          read_list(c, rows[static_cast<size_t>(i)], "a row of 3 numbers", 3);
-      for (int j = 0; j < 3; ++j) R(i, j) = read_number(c, row[static_cast<size_t>(j)]);
-    }
-    const double err = (R.transpose() * R - Mat3::Identity()).norm();
-    if (!(err < kRotationTolerance)) {
-      fail(c, *rot,
-           "is not a rotation matrix (|R^T R - I| = " + fmt(err) + ", tolerance " +
-               fmt(kRotationTolerance) + ")");
-    }
-    if (!(R.determinant() > 0.0))
-      fail(c, *rot, "is not a rotation matrix (determinant " + fmt(R.determinant()) + ")");
-    X.R = math::orthonormalize(R);
-  }
+  if (rpy) X.R = yaml::rpy_matrix(yaml::read_rpy(c, *rpy));
+  if (rot) X.R = math::orthonormalize(yaml::read_rotation_matrix(c, *rot));
   return X;
 }
 
 // ---- stages ----
 
-Tube read_tube(const FileContext& c, const Field& f) {
+Tube read_tube(const Context& c, const Field& f) {
   const MapReader m(c, f, {"od", "id", "E", "G"});
   Tube t;
   const Field od = m.required("od");
@@ -345,7 +138,7 @@ Tube read_tube(const FileContext& c, const Field& f) {
   return t;
 }
 
-ActuationLine read_line(const FileContext& c, const Field& f) {
+ActuationLine read_line(const Context& c, const Field& f) {
   const MapReader m(c, f,
                     {"length", "E", "od", "id", "area", "mu", "wrap_angle", "backlash", "preload"});
   ActuationLine l;
@@ -379,7 +172,7 @@ ActuationLine read_line(const FileContext& c, const Field& f) {
 
 double angle_gap(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * kPi)); }
 
-void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
+void read_segment(const Context& c, const MapReader& m, Stage& st) {
   SegmentParams& s = st.segment;
   s.length = read_length(c, m.required("length"), Sign::kPositive);
   const Field disks = m.required("disks");
@@ -503,27 +296,19 @@ void read_segment(const FileContext& c, const MapReader& m, Stage& st) {
   if (const auto l = m.optional("line")) s.line = read_line(c, *l);
 }
 
-void read_insertion(const FileContext& c, const MapReader& m, Stage& st) {
+void read_insertion(const Context& c, const MapReader& m, Stage& st) {
   InsertionParams& p = st.insertion;
-  if (const auto a = m.optional("axis")) {
-    const std::vector<Field> items = read_list(c, *a, "a list of 3 numbers [x, y, z]", 3);
-    const Vec3 axis(read_number(c, items[0]), read_number(c, items[1]), read_number(c, items[2]));
-    const double n = axis.norm();
-    if (!(std::abs(n - 1.0) <= kUnitAxisTolerance)) {
-      fail(c, *a, "must be a unit vector (got norm " + fmt(n) + ")");
-    }
-    p.axis = axis / n;
-  }
+  if (const auto a = m.optional("axis")) p.axis = yaml::read_unit_axis(c, *a);
   std::tie(p.min, p.max) = read_length_limits(c, m.required("limits"));
 }
 
-void read_planar(const FileContext& c, const MapReader& m, Stage& st) {
+void read_planar(const Context& c, const MapReader& m, Stage& st) {
   PlanarParams& p = st.planar;
   std::tie(p.x_min, p.x_max) = read_length_limits(c, m.required("x_limits"));
   std::tie(p.z_min, p.z_max) = read_length_limits(c, m.required("z_limits"));
 }
 
-void read_wrist(const FileContext& c, const MapReader& m, Stage& st) {
+void read_wrist(const Context& c, const MapReader& m, Stage& st) {
   WristRollParams& w = st.wrist;
   w.radius = read_length(c, m.required("radius"), Sign::kPositive);
   if (const auto lim = m.optional("limits"))
@@ -547,7 +332,7 @@ const std::vector<std::pair<StageType, std::vector<std::string>>>& stage_keys() 
   return keys;
 }
 
-Stage read_stage(const FileContext& c, const Field& f) {
+Stage read_stage(const Context& c, const Field& f) {
   if (!f.node.IsMap())
     fail(c, f, "must be a mapping with a type and a name (got " + describe(f.node) + ")");
   const YAML::Node& map = f.node;  // const access: looking a key up must not insert it
@@ -590,7 +375,7 @@ Stage read_stage(const FileContext& c, const Field& f) {
 }
 
 /// Robot's own checks name "stages[i]..." without a line; add the stage's line.
-[[noreturn]] void rethrow_with_line(const FileContext& c, const InputError& e,
+[[noreturn]] void rethrow_with_line(const Context& c, const InputError& e,
                                     const std::vector<int>& stage_lines) {
   std::string msg = e.what();
   const std::string prefix = c.source + ": ";
@@ -616,7 +401,7 @@ const std::map<std::string, std::string>& builtin_table() {
 }  // namespace
 
 Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
-  FileContext c;
+  Context c;
   c.source = source;
   YAML::Node root;
   try {

@@ -464,8 +464,8 @@ const std::map<std::string, std::string> kBadFiles = {
     {"two_backbone_angles.yaml",
      "two_backbone_angles.yaml:12: stages[0].backbone_angles: an active segment needs at least 3 "
      "secondary backbones (got 2)"},
-    {"nan_length.yaml", "nan_length.yaml:7: stages[0].length: must be finite (got .nan)"},
-    {"inf_radius.yaml", "inf_radius.yaml:8: stages[0].pitch_radius: must be finite (got .inf)"},
+    {"nan_length.yaml", "nan_length.yaml:7: stages[0].length: must be a finite number (got .nan)"},
+    {"inf_radius.yaml", "inf_radius.yaml:8: stages[0].pitch_radius: must be a finite number (got .inf)"},
     {"bad_units.yaml", "bad_units.yaml:2: units: must be m or mm (got 'cm')"},
     {"bad_angles.yaml", "bad_angles.yaml:3: angles: must be rad or deg (got 'grad')"},
     {"duplicate_stage_name.yaml",
