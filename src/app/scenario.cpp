@@ -1151,15 +1151,7 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
   Context c;
   c.source = source;
   c.base_dir = base_dir;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
-                     ": YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ": YAML error: " + std::string(e.what()));
-  }
+  YAML::Node root = model::yaml::parse(yaml_text, source);
   if ((!root.IsDefined() || root.IsNull()) && overrides.empty()) {
     throw InputError(
         source +

@@ -403,15 +403,7 @@ const std::map<std::string, std::string>& builtin_table() {
 Robot load_robot_yaml(const std::string& yaml_text, const std::string& source) {
   Context c;
   c.source = source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
-                     ": YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(source + ": YAML error: " + std::string(e.what()));
-  }
+  YAML::Node root = yaml::parse(yaml_text, source);
   if (!root.IsDefined() || root.IsNull()) {
     throw InputError(source +
                      ":1: empty robot description (expected a mapping with name and stages)");

@@ -23,6 +23,17 @@ bool covers(const std::string& prefix, const std::string& path) {
 
 }  // namespace
 
+YAML::Node parse(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source + ":" + std::to_string(e.mark.line + 1) +
+                     ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(source + ": YAML error: " + std::string(e.what()));
+  }
+}
+
 void fail(const Context& c, int line, const std::string& path, const std::string& rule) {
   for (auto it = c.overrides.rbegin(); it != c.overrides.rend(); ++it) {
     if (covers(it->first, path))

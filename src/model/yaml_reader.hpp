@@ -34,6 +34,9 @@ struct Field {
   int line = 1;
 };
 
+/// The YAML text parsed; a syntax error is an InputError naming `source` and the line.
+YAML::Node parse(const std::string& text, const std::string& source);
+
 [[noreturn]] void fail(const Context& c, int line, const std::string& path,
                        const std::string& rule);
 [[noreturn]] void fail(const Context& c, const Field& f, const std::string& rule);
