@@ -51,7 +51,7 @@ trajectory:
 sensing:
   collision:
     enabled: true
-    detectors: smd
+    detectors: either
     reaction: none
     rearm_s: 1.2
 checks:

@@ -30,7 +30,7 @@ trajectory:
 sensing:
   collision:
     enabled: true
-    detectors: smd
+    detectors: either
     reaction: none
 checks:
   - {metric: smd.detected.seg2, op: "==", limit: 1}

@@ -29,7 +29,7 @@ trajectory:
 sensing:
   collision:
     enabled: true
-    detectors: smd
+    detectors: either
     reaction: none
 checks:
   - {metric: smd.detected.seg3, op: "==", limit: 1}

@@ -40,7 +40,7 @@ trajectory:
 sensing:
   collision:
     enabled: true
-    detectors: smd
+    detectors: either
     reaction: none
 checks:
   - {metric: smd.detected.seg1, op: "==", limit: 1}

@@ -109,6 +109,8 @@ CollisionMonitor::CollisionMonitor(const Scenario& sc, const model::Robot& robot
   X_MB_.resize(static_cast<size_t>(nseg_));
   X_MG_.resize(static_cast<size_t>(nseg_));
   effort_ = VecX::Zero(robot.num_q());
+  force_psi_prev_ = VecX::Zero(robot.num_psi());
+  force_psi_dot_ = VecX::Zero(robot.num_psi());
   psi_hold_ = VecX::Zero(robot.num_psi());
   held_.assign(static_cast<size_t>(nseg_), false);
   detections_.resize(static_cast<size_t>(nseg_));
@@ -201,9 +203,18 @@ void CollisionMonitor::force_sample(double t, const VecX& psi_cmd, const hal::Ro
   if (!jfd_on_) return;
   hw.joint_efforts(effort_);
   effort_ = -effort_;  // load cells read tension positive; the statics layer pushes positive
+  // The command's rate over the force period (the capstan model needs the lines' direction).
+  if (force_started_ && t > force_t_prev_) {
+    force_psi_dot_ = (psi_cmd - force_psi_prev_) / (t - force_t_prev_);
+  } else {
+    force_psi_dot_.setZero();
+  }
+  force_psi_prev_ = psi_cmd;
+  force_t_prev_ = t;
+  force_started_ = true;
   const MatX& J = kinematics::joint_jacobian(robot_, ws_, psi_cmd);
   const VecX& tau_model = statics::actuation_forces(robot_, *sws_, psi_cmd, Vec6::Zero());
-  det_.update_forces(t, J, effort_, tau_model);
+  det_.update_forces(t, psi_cmd, force_psi_dot_, J, effort_, tau_model);
 }
 
 void CollisionMonitor::contact_sample(double t, const PlantTruth& truth) {

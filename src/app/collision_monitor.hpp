@@ -76,6 +76,9 @@ class CollisionMonitor {
   int tracker_base_ = -1;
   std::vector<Pose> X_MB_, X_MG_;
   VecX effort_, psi_hold_;
+  VecX force_psi_prev_, force_psi_dot_;  // the command at the previous force sample, its rate
+  double force_t_prev_ = 0.0;
+  bool force_started_ = false;
   std::vector<bool> held_;
   bool hold_all_ = false;
   std::vector<std::vector<double>> detections_;  // per segment: SMD detection instants

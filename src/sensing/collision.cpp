@@ -132,7 +132,18 @@ void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& p
 void CollisionDetector::update_forces(double t, const Eigen::Ref<const MatX>& J_joint,
                                       const Eigen::Ref<const VecX>& tau_lc,
                                       const Eigen::Ref<const VecX>& tau_model) {
-  if (!jfd_.update(t, J_joint, tau_lc, tau_model)) return;
+  if (jfd_.update(t, J_joint, tau_lc, tau_model)) after_forces(t);
+}
+
+void CollisionDetector::update_forces(double t, const Eigen::Ref<const VecX>& psi,
+                                      const Eigen::Ref<const VecX>& psi_dot,
+                                      const Eigen::Ref<const MatX>& J_joint,
+                                      const Eigen::Ref<const VecX>& tau_lc,
+                                      const Eigen::Ref<const VecX>& tau_model) {
+  if (jfd_.update(t, psi, psi_dot, J_joint, tau_lc, tau_model)) after_forces(t);
+}
+
+void CollisionDetector::after_forces(double t) {
   for (int k = 0; k < num_segments(); ++k) {
     const JfdSegment& j = jfd_.state().segments[static_cast<size_t>(k)];
     SegmentCollision& c = segments_[static_cast<size_t>(k)];

@@ -310,10 +310,10 @@ CollisionAnalysis analyze_collision_log(const model::Robot& robot, const Collisi
     if (log.has_forces) {
       const MatX& J = kinematics::joint_jacobian(robot, ws, log.psi[i]);
       if (log.has_model_forces) {
-        det.update_forces(log.t[i], J, log.tau_lc[i], log.tau_model[i]);
+        det.update_forces(log.t[i], log.psi[i], psi_dot, J, log.tau_lc[i], log.tau_model[i]);
       } else {
         const VecX& tau_model = statics::actuation_forces(robot, *sws, log.psi[i], Vec6::Zero());
-        det.update_forces(log.t[i], J, log.tau_lc[i], tau_model);
+        det.update_forces(log.t[i], log.psi[i], psi_dot, J, log.tau_lc[i], tau_model);
       }
       for (size_t k = 0; k < nseg; ++k) {
         chi[k].push_back(det.jfd().state().segments[k].chi);

@@ -164,7 +164,14 @@ TEST(CollisionRunner, RecordsTheSignalsAndReportsEvents) {
   for (const char* c : {"smd.seg1", "smd_threshold.seg2", "smd_detected.seg3", "contact_true.seg1"}) {
     EXPECT_GE(rec.column(c), 0) << c;
   }
-  EXPECT_LT(rec.column("jfd.seg1"), 0);  // the JFD only when asked for
+  EXPECT_GE(rec.column("jfd.seg1"), 0);  // detectors: either by default (the SMD or the capstan JFD)
+  {
+    Scenario smd_only = moving_scenario(robot);
+    smd_only.sensing.collision.detectors = "smd";
+    test::NullSimulation sim2(robot);
+    Loop l2(smd_only, robot, sim2);
+    EXPECT_LT(l2.recorder().column("jfd.seg1"), 0);  // the JFD only when asked for
+  }
   const RunResult r = loop.finish();
   const bool has_smd_event =
       std::any_of(r.events.begin(), r.events.end(),

@@ -215,7 +215,7 @@ struct ControllerSpec {
 /// itself is ControllerSpec::reaction (`controller.reaction` or `sensing.collision.reaction`).
 struct CollisionSpec {
   bool enabled = false;
-  std::string detectors = "smd";    ///< smd | jfd | both | either
+  std::string detectors = "either"; ///< smd | jfd | both | either (either: the SMD or the capstan JFD)
   std::string threshold = "adaptive";  ///< adaptive | fixed (the SMD's epsilon)
   int window_q = 12;                ///< Q of IV.17 [samples]
   int filter_window = 63;           ///< Savitzky-Golay window of the pose rate [samples, odd]
@@ -233,7 +233,7 @@ struct CollisionSpec {
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
   double rearm_s = 0.0;
   // JFD (IV.1-IV.5)
-  double jfd_xi_floor = 2.0e-3;     ///< [N m]
+  double jfd_xi_floor = 1.0e-3;     ///< [N m]
   double jfd_friction_fraction = 0.1;
   double jfd_alpha = 2.0;
   int jfd_window_q = 12;            ///< [samples]

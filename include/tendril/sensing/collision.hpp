@@ -111,7 +111,12 @@ class CollisionDetector {
                       const Eigen::Ref<const VecX>& psi_dot, std::span<const Pose> X_MB,
                       std::span<const Pose> X_MG);
 
-  /// One load-cell sample (see JfdDetector::update). No allocation.
+  /// One load-cell sample with the command of its instant (see JfdDetector::update: the
+  /// options' JFD model, the capstan by default). No allocation.
+  void update_forces(double t, const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& psi_dot,
+                     const Eigen::Ref<const MatX>& J_joint, const Eigen::Ref<const VecX>& tau_lc,
+                     const Eigen::Ref<const VecX>& tau_model);
+  /// The same without the command: the IV.3-IV.5 fraction bound whatever the options' model.
   void update_forces(double t, const Eigen::Ref<const MatX>& J_joint,
                      const Eigen::Ref<const VecX>& tau_lc, const Eigen::Ref<const VecX>& tau_model);
 
@@ -136,6 +141,7 @@ class CollisionDetector {
   void combine(int k, double t);
   void try_locate(int k, double t, bool force);
   void update_reaction(double t);
+  void after_forces(double t);
 
   const model::Robot* robot_;
   Options options_;

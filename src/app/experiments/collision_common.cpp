@@ -277,7 +277,7 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
       effort = -effort;
       const MatX& J = kinematics::joint_jacobian(robot, ws, psi);
       const VecX& tau_model = statics::actuation_forces(robot, sws, psi, Vec6::Zero());
-      det.update_forces(t + dt, J, effort, tau_model);
+      det.update_forces(t + dt, psi, psi_dot, J, effort, tau_model);
       for (int s = 0; s < nseg; ++s) {
         const sensing::JfdSegment& j = det.jfd().state().segments[static_cast<size_t>(s)];
         if (j.xi > 0.0) {
