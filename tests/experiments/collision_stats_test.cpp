@@ -37,6 +37,30 @@ TEST(CollisionTrialOnThePlant, RodMeetsThePlannedDiskAtThePlannedTime) {
   EXPECT_NEAR(experiments::min_body_gap(bajo3seg(), spec, t_c, t_c, -1, 0.0, -1.0), 0.0, 2e-4);
 }
 
+// A second rod placed on the plant's body as the first rod leaves it is met by the planned
+// point of segment 2 at the planned time (on the model's path it would be touched elsewhere or
+// not at all: the first rod blocks the chain).
+TEST(CollisionTrialOnThePlant, SecondRodOnTheBlockedChainIsMetAtThePlannedPointAndTime) {
+  std::mt19937_64 rng(21);
+  experiments::CollisionTrialSpec spec;
+  spec.tracker.installation_seed = rng();
+  spec.seed = rng();
+  const double t1 = experiments::place_single_contact(bajo3seg(), rng, 0, -1.0, 1.2, 1.8, spec);
+  const double t2 = t1 + 1.4;
+  const double L = bajo3seg().stage(bajo3seg().segment_stages()[1]).segment.length;
+  ASSERT_TRUE(experiments::add_contact_on_plant(bajo3seg(), rng, 1, 5.0 * L / 7.0, t2, spec));
+  ASSERT_EQ(spec.obstacles.size(), 2u);
+  spec.t_end = t2 + 0.3;
+  spec.detector.locate_contacts = false;
+  const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
+  EXPECT_EQ(o.first_touched, 0);
+  ASSERT_TRUE(o.segments[1].touched);
+  // Within 0.1 s: the blocked chain moves slowly, so the few 10 um of the plant's contact
+  // tolerance take tens of ms.
+  EXPECT_NEAR(o.segments[1].contact_time, t2, 0.1);
+  EXPECT_NEAR(o.segments[1].contact_sigma, 5.0 * L / 7.0, 0.15 * L);
+}
+
 TEST(CollisionTrialOnThePlant, FreeMotionRaisesNoAlarmWithTheDefaultTracker) {
   std::mt19937_64 rng(5);
   experiments::CollisionTrialSpec spec;

@@ -160,6 +160,94 @@ bool add_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, d
   return false;
 }
 
+bool add_contact_on_plant(const model::Robot& robot, std::mt19937_64& rng, int segment, double sigma,
+                          double t_c, CollisionTrialSpec& spec) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int stage = robot.segment_stages()[static_cast<size_t>(segment)];
+  // The plant's centreline with the obstacles so far, every 10 ms until just after t_c.
+  struct Frame {
+    double t;
+    std::vector<Vec3> p;
+  };
+  std::vector<Frame> frames;
+  std::vector<double> node_sigma;  // arc length within the node's segment (-1: another segment)
+  std::vector<double> node_radius;  // the body radius of the node's segment
+  CollisionTrialSpec pre = spec;
+  pre.t_end = t_c + 0.03;
+  pre.detector.locate_contacts = false;
+  pre.detector.combination = sensing::DetectorCombination::kSmd;
+  double next = pre.t_begin;
+  run_collision_trial(robot, pre, [&](double t, const sim::StaticsResult& eq) {
+    if (node_sigma.empty()) {
+      double s0 = -1.0;
+      node_sigma.assign(eq.nodes.size(), -1.0);
+      node_radius.assign(eq.nodes.size(), 0.0);
+      for (size_t j = 0; j < eq.nodes.size(); ++j) {
+        node_radius[j] = body_radius(robot, robot.stage(eq.node_stage[j]).segment_index);
+        if (eq.node_stage[j] != stage) continue;
+        if (s0 < 0.0) s0 = eq.node_s[j];
+        node_sigma[j] = eq.node_s[j] - s0;
+      }
+    }
+    if (t + 1e-9 < next) return;
+    next += 0.01;
+    Frame f{t, {}};
+    f.p.reserve(eq.nodes.size());
+    for (const Pose& X : eq.nodes) f.p.push_back(X.p);
+    frames.push_back(std::move(f));
+  });
+  if (frames.size() < 3 || node_sigma.empty()) return false;
+  // The point at sigma by linear interpolation between the segment's nodes.
+  auto point = [&](const Frame& f, double s) {
+    size_t lo = 0, hi = 0;
+    bool have_lo = false;
+    for (size_t j = 0; j < node_sigma.size(); ++j) {
+      if (node_sigma[j] < 0.0) continue;
+      if (node_sigma[j] <= s) { lo = j; have_lo = true; }
+      hi = j;
+      if (node_sigma[j] >= s) break;
+    }
+    if (!have_lo) lo = hi;
+    const double a = node_sigma[hi] > node_sigma[lo] ? (s - node_sigma[lo]) / (node_sigma[hi] - node_sigma[lo]) : 0.0;
+    return Vec3(f.p[lo] + std::clamp(a, 0.0, 1.0) * (f.p[hi] - f.p[lo]));
+  };
+  size_t i = 1;
+  while (i + 1 < frames.size() && frames[i].t < t_c) ++i;
+  if (i + 1 >= frames.size()) i = frames.size() - 2;
+  const Frame& f0 = frames[i - 1];
+  const Frame& f1 = frames[i];
+  const Frame& f2 = frames[i + 1];
+  const double L = robot.stage(stage).segment.length;
+  const Vec3 p = point(f1, sigma);
+  const Vec3 v = (point(f2, sigma) - point(f0, sigma)) / (f2.t - f0.t);
+  const Vec3 tangent = point(f1, std::min(L, sigma + 1e-3)) - point(f1, std::max(0.0, sigma - 1e-3));
+  const Vec3 axis = tangent.cross(v);
+  if (v.norm() < 1e-4 || axis.norm() < 1e-12) return false;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    sim::Obstacle ob;
+    ob.kind = sim::ObstacleKind::kCylinder;
+    ob.name = "rod";
+    ob.radius = 0.002 + 0.003 * u(rng);
+    ob.axis = axis.normalized();
+    ob.center = p + (ob.radius + body_radius(robot, segment)) * v.normalized();
+    ob.stiffness = 0.0;
+    // Clear of the plant's body (every node, with its segment's radius) until t_c - 0.05 s.
+    double gap = std::numeric_limits<double>::infinity();
+    for (const Frame& f : frames) {
+      if (f.t > t_c - 0.05) break;
+      for (size_t j = 0; j < f.p.size(); ++j) {
+        Vec3 n;
+        gap = std::min(gap, sim::obstacle_gap(ob, f.p[j], node_radius[j], n));
+      }
+    }
+    if (gap > 0.0) {
+      spec.obstacles.push_back(ob);
+      return true;
+    }
+  }
+  return false;
+}
+
 sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys) {
   for (const std::string& o : options.overrides) {
     if (o.rfind("plant.tracker.", 0) != 0 && !(detector_keys && o.rfind("sensing.collision.", 0) == 0)) {
@@ -209,7 +297,8 @@ double quantile(std::vector<double> v, double q) {
   return v[i] + (x - static_cast<double>(i)) * (v[j] - v[i]);
 }
 
-CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const CollisionTrialSpec& spec) {
+CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const CollisionTrialSpec& spec,
+                                          const PlantObserver& observer) {
   sim::PlantOptions po;
   po.tracker = spec.tracker;
   po.obstacles = spec.obstacles;
@@ -256,6 +345,7 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
     plant.read(t + dt, dt);
     const sim::StaticsResult& eq = plant.equilibrium();
     if (!eq.converged) ++out.plant_failures;
+    if (observer) observer(t + dt, eq);
     for (const sim::ContactResult& c : eq.contacts) {
       if (c.stage < 0) continue;
       const int s = robot.stage(c.stage).segment_index;

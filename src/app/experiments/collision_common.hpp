@@ -5,6 +5,7 @@
 // point of the body. Allocates; not for a control tick.
 
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "tendril/sensing/collision.hpp"
 #include "tendril/sim/environment.hpp"
 #include "tendril/sim/sensors.hpp"
+#include "tendril/sim/statics.hpp"
 
 namespace tendril::app::experiments {
 
@@ -50,9 +52,13 @@ struct CollisionTrialOutcome {
   int plant_failures = 0;
 };
 
+/// Called after every plant step with the instant and the equilibrium (ground truth).
+using PlantObserver = std::function<void(double t, const sim::StaticsResult& eq)>;
+
 /// Runs one trial on a copy of the plant of `robot`; the JFD is fed only when
-/// spec.detector.combination uses it.
-CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const CollisionTrialSpec& spec);
+/// spec.detector.combination uses it. `observer` (optional) sees every plant step.
+CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const CollisionTrialSpec& spec,
+                                          const PlantObserver& observer = {});
 
 /// Psi_d(t) of the spec's quintic.
 VecX desired_psi(const CollisionTrialSpec& spec, double t);
@@ -94,6 +100,15 @@ double place_single_contact(const model::Robot& robot, std::mt19937_64& rng, int
 /// until then; false when none is found in a few draws.
 bool add_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, double sigma, double t_c,
                  CollisionTrialSpec& spec);
+
+/// Adds a second rod in the path of (segment, sigma) at t_c on the plant's body as the
+/// obstacles already in spec leave it (a pre-run of the plant with them: after the first rod
+/// blocks the chain the body no longer follows Psi_d, so a rod placed on the model's path is
+/// touched elsewhere or not at all). The rod's axis is normal to the plant centreline's tangent
+/// there and to the point's velocity; it must clear the plant's body until t_c - 0.05 s. False
+/// when the point does not move or no radius in a few draws clears.
+bool add_contact_on_plant(const model::Robot& robot, std::mt19937_64& rng, int segment, double sigma,
+                          double t_c, CollisionTrialSpec& spec);
 
 /// Tracker options from the experiment's `--set` overrides, read as those of a bajo3seg
 /// scenario (`plant.tracker.*`, SI units; with `detector_keys` also `sensing.collision.*`;

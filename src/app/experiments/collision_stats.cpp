@@ -217,7 +217,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const double Lb = robot.stage(robot.segment_stages()[static_cast<size_t>(b)]).segment.length;
     ExperimentRow row;
     row.add("kind", "dual").add("trial", static_cast<double>(i)).add("segments", seg_name(a) + "+" + seg_name(b));
-    if (!add_contact(robot, rng, b, Lb * (3.0 + 4.0 * u(rng)) / 7.0, t2, spec)) {
+    if (!add_contact_on_plant(robot, rng, b, Lb * (3.0 + 4.0 * u(rng)) / 7.0, t2, spec)) {
       res.rows.push_back(row.add("valid", 0.0));
       continue;
     }
