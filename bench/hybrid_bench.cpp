@@ -15,7 +15,9 @@ using namespace tendril;
 // from the load cells with the look-up table and the lines' capstan friction (V.14-V.20), the motion branch (V.6), the PI force
 // branch through K_psi (V.7-V.8), the merge and resolved rates (V.9-V.10), and q(Psi) with the
 // compensation of V.11-V.13.
-void control_probe1seg_hybrid_tick(benchmark::State& state) {
+// shape_iterations > 0: the estimator's lever of the tip force on the segment's loaded shape
+// (statics::WrenchEstimateOptions::shape_iterations, 8 cells).
+void hybrid_tick(benchmark::State& state, int shape_iterations) {
   const model::Robot robot = model::builtin_robot("probe1seg");
   VecX psi(robot.num_psi());
   psi << 0.01, 1.0472, 0.0;  // insertion 10 mm, theta 60 deg, delta 0
@@ -26,11 +28,12 @@ void control_probe1seg_hybrid_tick(benchmark::State& state) {
   statics::UncertaintyTable table(statics::UncertaintyGrid{}, 3, "seg1");
   control::IntrinsicSensingOptions so;
   so.direction_band = 0.0087;  // 0.5 deg, as the force-regulation experiment
+  so.estimate.shape_iterations = shape_iterations;
   control::IntrinsicWrenchSensor sensor(robot, so, {&table});
   statics::CapstanFriction friction;  // the lines' friction on the load increment (as identified)
   friction.identified = true;
-  friction.c0 = 0.1;
-  friction.c1 = 0.02;
+  friction.c0 = 0.107;
+  friction.c1 = 0.070;
   sensor.set_capstan_friction({friction});
   control::HybridController hc(robot, control::HybridOptions{});
   hc.reset(psi);
@@ -48,6 +51,9 @@ void control_probe1seg_hybrid_tick(benchmark::State& state) {
   }
   bench::report_allocations(state, testing::allocation_count() - before);
 }
+void control_probe1seg_hybrid_tick(benchmark::State& state) { hybrid_tick(state, 0); }
+void control_probe1seg_hybrid_tick_loaded_lever(benchmark::State& state) { hybrid_tick(state, 2); }
 BENCHMARK(control_probe1seg_hybrid_tick)->Name("control.probe1seg.hybrid_tick");
+BENCHMARK(control_probe1seg_hybrid_tick_loaded_lever)->Name("control.probe1seg.hybrid_tick_loaded_lever");
 
 }  // namespace

@@ -46,6 +46,8 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
     m.theta_index = st.psi_offset;
     m.length = st.segment.length;
     m.EI_primary = st.segment.primary.E * st.segment.primary.second_moment();
+    m.EI_total = m.EI_primary;
+    m.GJ_total = st.segment.primary.G * st.segment.primary.polar_moment();
     m.passive = st.segment.passive;
     model_of_stage[static_cast<size_t>(s)] = static_cast<int>(segments.size());
     segments.push_back(std::move(m));
@@ -54,8 +56,10 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
     if (bb.local_index < 0) continue;  // wrist drive line: a cable, no bending energy
     const model::Tube& tube = robot.stage(bb.stage).segment.secondary;
     for (int s : bb.through) {
-      segments[static_cast<size_t>(model_of_stage[static_cast<size_t>(s)])].backbones.push_back(
-          {tube.E * tube.second_moment(), bb.radius, bb.angle, std::cos(bb.angle), std::sin(bb.angle)});
+      SegmentEnergyModel& m = segments[static_cast<size_t>(model_of_stage[static_cast<size_t>(s)])];
+      m.backbones.push_back({tube.E * tube.second_moment(), bb.radius, bb.angle, std::cos(bb.angle), std::sin(bb.angle)});
+      m.EI_total += tube.E * tube.second_moment();
+      m.GJ_total += tube.G * tube.polar_moment();
     }
   }
   for (size_t a = 0; a < robot.actuators().size(); ++a) {
@@ -101,6 +105,10 @@ StaticsWorkspace::StaticsWorkspace(const Robot& robot)
     compliance[ai] = c_line / static_cast<double>(act.backbones.size());
     K_a[ai] = 1.0 / compliance[ai];
   }
+  shape.resize(segments.size());
+  A_loaded.setZero(6, 2 * static_cast<Eigen::Index>(segments.size()) > kMaxSensedCoordinates
+                          ? kMaxSensedCoordinates
+                          : 2 * static_cast<Eigen::Index>(segments.size()));
 }
 
 void check_workspace(const Robot& robot, const StaticsWorkspace& sws) {

@@ -45,6 +45,9 @@ struct SegmentEnergyModel {
   int theta_index = 0;     ///< index of theta in Psi (delta is theta_index + 1)
   double length = 0.0;     ///< L [m]
   double EI_primary = 0.0; ///< [N m^2]
+  /// Bending and torsional stiffness of the whole cross-section (primary and every secondary
+  /// backbone crossing the segment), for the shape under a tip load (wrench.hpp) [N m^2].
+  double EI_total = 0.0, GJ_total = 0.0;
   /// A passive segment is held by its environment (its shape is measured, Ch. VI): its
   /// generalised forces are not balanced by the actuators nor seen by the load cells.
   bool passive = false;
@@ -77,6 +80,17 @@ struct WrenchEstimate {
 inline constexpr int kMaxSensedCoordinates = 12;  ///< six segments
 using SensedMap = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxSensedCoordinates>;
 using SensedVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxSensedCoordinates, 1>;
+
+/// Shape of a segment under a tip wrench beyond constant curvature (loaded_task_columns,
+/// wrench.hpp): a body-frame curvature per cell and the centreline frames at the cell ends and
+/// midpoints, {0}.
+inline constexpr int kMaxShapeCells = 32;
+struct LoadedSegmentShape {
+  std::array<Vec3, kMaxShapeCells> u{};
+  std::array<Pose, kMaxShapeCells + 1> node{};
+  std::array<Pose, kMaxShapeCells> mid{};
+  Vec3 du_theta = Vec3::Zero(), du_delta = Vec3::Zero();  ///< d u_cc / d theta, d delta [1/m]
+};
 
 /// Everything the statics algorithms write. Sized once from a Robot; holds its own
 /// kinematics workspace (without contacts: the statics model is the unconstrained one).
@@ -117,6 +131,9 @@ class StaticsWorkspace {
   SensedVector f_sensed;  ///< s: generalised force of the segment coordinates
   Eigen::JacobiSVD<SensedMap> svd;
   WrenchEstimate wrench;
+  std::vector<LoadedSegmentShape> shape;  ///< per segment model (loaded_task_columns)
+  Pose shape_tip;                         ///< tip frame of the loaded shape, {0}
+  SensedMap A_loaded;                     ///< 6 x s: loaded lever columns, unscaled rows
 };
 
 /// Throws std::logic_error if sws was not built for robot.

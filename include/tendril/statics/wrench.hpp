@@ -38,9 +38,30 @@ struct ContactPrior {
 struct WrenchEstimateOptions {
   double length_scale = 0.0;     ///< l_c [m]; 0: the sum of the segment lengths
   double rank_tolerance = 1e-6;  ///< singular values below this times the largest are not sensed
+  /// Lever of the tip wrench beyond constant curvature (docs/statics.md, "Tip load beyond
+  /// constant curvature"): 0 keeps the constant-curvature J_task of V.30; n > 0 re-estimates n
+  /// times with the lever of the segments' shape under the last estimate (loaded_task_columns).
+  int shape_iterations = 0;
+  int shape_cells = 8;           ///< cells per segment of that shape, in [2, kMaxShapeCells]
 
   bool is_valid(std::string* why) const;
 };
+
+/// The segment coordinates' columns of the task Jacobian (6 x s, [v; w] of the tip in {0}, the
+/// columns J~ of V.30-V.32) evaluated on the shape the segments take under the tip wrench w
+/// (environment on robot, {0}, at the tip) instead of the constant-curvature arc. The lines fix
+/// each segment's integral of the bending curvature (their lengths depend on nothing else), so
+/// the section moment balance K u(s) = m_tip(s) + m_lines gives the body-frame curvature
+///   u(s) = u_cc + K^-1 (m_w(s) - mean m_w) (bending),  u_z(s) = m_w,z(s) / GJ (torsion),
+/// m_w(s) = R(s)^T ((p_tip - p(s)) x f + m); the shape is iterated `iterations` times from the
+/// arc (fixed point; each pass integrates `cells` constant-curvature cells). Column j is the tip
+/// twist of the uniform body-frame curvature change du_cc/dpsi_j on that shape (Simpson's rule),
+/// which is J_task's column for w = 0. Passive segments keep their arc and get no column.
+/// Result in sws.A_loaded (and the shape in sws.shape, sws.shape_tip); returns it. Allocation-free.
+/// Throws InputError for wrong sizes, cells outside [2, kMaxShapeCells] or iterations < 0.
+const SensedMap& loaded_task_columns(const model::Robot& robot, StaticsWorkspace& sws,
+                                     const Eigen::Ref<const VecX>& psi, const Vec6& w, int iterations = 3,
+                                     int cells = 8);
 
 /// Result: WrenchEstimate (workspace.hpp).
 

@@ -10,6 +10,7 @@
 
 #include "experiments.hpp"
 #include "tendril/app/force_control.hpp"
+#include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
 
 namespace tendril::app::experiments {
@@ -28,6 +29,25 @@ std::string label(double v) {
 }  // namespace
 
 ExperimentResult run_force_regulation(const ExperimentOptions& options) {
+  // --set shape_iterations=N: the estimator's lever of the tip force on the segment's loaded
+  // shape (statics::WrenchEstimateOptions::shape_iterations; 0, the default: the arc of V.30).
+  int shape_iterations = 0;
+  for (const std::string& o : options.overrides) {
+    const size_t eq = o.find('=');
+    const std::string key = o.substr(0, eq), value = eq == std::string::npos ? "" : o.substr(eq + 1);
+    if (key != "shape_iterations") {
+      throw InputError("force-regulation: --set " + o + ": unknown key (known: shape_iterations)");
+    }
+    size_t used = 0;
+    try {
+      shape_iterations = std::stoi(value, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used == 0 || used != value.size() || shape_iterations < 0 || shape_iterations > 20) {
+      throw InputError("force-regulation: --set " + o + ": shape_iterations must be an integer in [0, 20]");
+    }
+  }
   const model::Robot robot = model::builtin_robot("probe1seg");
   ExperimentResult res;
   res.robot = robot.name();
@@ -65,6 +85,7 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   fco.trial.table = &cal.table;
   fco.trial.capstan = capstan;
   fco.trial.plant = plant;
+  fco.trial.sensing.estimate.shape_iterations = shape_iterations;
   const ForceCalibrationResult fcal = calibrate_force_estimator(robot, fco, derive_seed(options.seed, 2000));
   res.metrics["force_calibration.rms_before_g"] = fcal.rms_before / kGram;
   res.metrics["force_calibration.rms_after_g"] = fcal.rms_after / kGram;
@@ -107,6 +128,9 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
     // band, load-cell noise flips the direction, the friction factor with it, and the loop
     // chatters (contact lost at 40 deg, 5 g). 0.3 and 1 deg give the same figures.
     o.sensing.direction_band = 0.5 * kDeg;
+    // With --set shape_iterations=N the tip force's lever on the segment's shape under the load
+    // instead of the arc (V.30 beyond constant curvature, docs/statics.md).
+    o.sensing.estimate.shape_iterations = shape_iterations;
     // The trial with the tables and the friction identified from them (the figures of the
     // checks), the same at the tracked configuration, and with the force calibration added.
     const ForceTrialResult r = run_force_trial(robot, o, derive_seed(options.seed, i));
@@ -183,6 +207,10 @@ ExperimentResult run_force_regulation(const ExperimentOptions& options) {
   add_check(res, "force.contact_lost_trials", "==", 0.0);
   res.notes.push_back("probe1seg against a silicone block of 300 N/m; plant defaults (line friction 0.1 over 45 deg, line compliance, load-cell noise 0.05 N)");
   res.notes.push_back("look-up table from the Ch. V workspace scan over delta in [-15, 15] deg, 5-degree grid, bending and straightening tables; the lines' capstan friction identified from the two tables (friction.c0, friction.c1_per_rad) takes the load increment back to the robot side");
+  res.metrics["estimator.shape_iterations"] = shape_iterations;
+  if (shape_iterations > 0) {
+    res.notes.push_back("the estimator takes the tip force's lever on the segment's shape under the load (the section moment balance beyond constant curvature, " + std::to_string(shape_iterations) + " re-estimates per tick)");
+  }
   res.notes.push_back("force gain K_f,p = 10 /s, no integral term; checks on the tables alone at the commanded configuration; *_tracked_g: the estimator at the EM-tracked configuration (III.9-III.11); *_force_calibrated_g: the estimator also force-calibrated against the tip sensor (1000 N/m block, theta 15-75 deg by 10 deg)");
   res.notes.push_back("sse: |mean true contact force over the last second - reference|; rise time 10 % to 90 % of the true force");
   res.trials = static_cast<int>(grid.size());
