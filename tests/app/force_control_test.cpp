@@ -174,6 +174,43 @@ TEST(CalibrationScan, FrictionMakesTheTwoDirectionsDiffer) {
   EXPECT_TRUE(bend.allFinite() && straighten.allFinite());
 }
 
+TEST(CalibrationScan, RecordsTheConfigurationEachDirectionReached) {
+  // The EM trackers on the base and end disks: the bending sweep stays less bent than commanded
+  // (theta above the command), the straightening sweep more (below), as the lines' compliance,
+  // backlash and friction leave them (docs/hybrid.md); delta stays near the command.
+  const model::Robot robot = model::builtin_robot("probe1seg");
+  const CalibrationScanResult cal = narrow_scan(robot);
+  EXPECT_EQ(cal.configuration_samples, cal.samples);
+  EXPECT_EQ(cal.configuration.num_values(), 2);
+  for (double th : {30.0, 50.0, 70.0}) {
+    Eigen::Vector2d bend, straighten;
+    cal.configuration.lookup(statics::MotionDirection::kBending, th * kDeg, 0.0, bend);
+    cal.configuration.lookup(statics::MotionDirection::kStraightening, th * kDeg, 0.0, straighten);
+    EXPECT_GT(bend[0], 0.3 * kDeg) << th;
+    EXPECT_LT(straighten[0], -0.3 * kDeg) << th;
+    EXPECT_LT(std::abs(bend[1]), 0.5 * kDeg) << th;
+  }
+  // Without recording, the configuration table stays empty.
+  CalibrationScanOptions s;
+  s.delta_min = 0.0;
+  s.delta_max = 0.0;
+  s.sweep_time = 1.0;
+  s.record_configuration = false;
+  EXPECT_EQ(calibrate_uncertainty_table(robot, sim::PlantOptions{}, s, 3).configuration_samples, 0);
+}
+
+TEST(ForceRegulationExperiment, UnknownOrBadOverridesAreRejected) {
+  ExperimentOptions o;
+  o.quiet = true;
+  o.write_files = false;
+  o.overrides = {"bogus=1"};
+  EXPECT_THROW(run_experiment("force-regulation", o), InputError);
+  for (const char* bad : {"shape_iterations=x", "shape_iterations=-1", "shape_iterations=2.5", "shape_iterations=21"}) {
+    o.overrides = {bad};
+    EXPECT_THROW(run_experiment("force-regulation", o), InputError) << bad;
+  }
+}
+
 TEST(ForceRegulation, BadOptionsAreRejected) {
   const model::Robot robot = model::builtin_robot("probe1seg");
   ForceTrialOptions o;
