@@ -53,7 +53,10 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.tracker.jitter_angle = t.jitter_angle_rms;
   o.smd.tracker.bias_position = t.bias_position_rms;
   o.smd.tracker.bias_angle = t.bias_angle_rms;
+  o.jfd.model = c.jfd_model == "fraction" ? sensing::JfdModel::kFraction : sensing::JfdModel::kCapstan;
   o.jfd.xi_floor = c.jfd_xi_floor;
+  o.jfd.residual_fraction = c.jfd_residual_fraction;
+  o.jfd.load_cell_noise = c.jfd_load_cell_noise;
   o.jfd.friction_fraction = c.jfd_friction_fraction;
   o.jfd.alpha = c.jfd_alpha;
   o.jfd.window_q = c.jfd_window_q;

@@ -137,7 +137,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
         "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
         "distal_explains_s", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
-      {"sensing.collision.jfd", {"xi_floor", "friction_fraction", "alpha", "window_q"}},
+      {"sensing.collision.jfd",
+       {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
   };
   return maps;
 }
@@ -752,7 +753,12 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   }
   if (const auto j = cm.optional("jfd")) {
     const MapReader jm(c, *j, allowed_keys("sensing.collision.jfd"));
+    if (const auto x = jm.optional("model")) o.jfd_model = read_choice(c, *x, "model", {"capstan", "fraction"});
     if (const auto x = jm.optional("xi_floor")) o.jfd_xi_floor = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = jm.optional("residual_fraction"))
+      o.jfd_residual_fraction = read_si(c, *x, Sign::kNonNegative);
+    if (const auto x = jm.optional("load_cell_noise"))
+      o.jfd_load_cell_noise = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = jm.optional("friction_fraction"))
       o.jfd_friction_fraction = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = jm.optional("alpha")) o.jfd_alpha = read_si(c, *x, Sign::kPositive);
@@ -1521,8 +1527,11 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "cusum_limit", cs.cusum_limit);
   kn(e, "distal_explains_s", cs.distal_explains_s);
   e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
+  kv(e, "model", cs.jfd_model);
   kn(e, "xi_floor", cs.jfd_xi_floor);
   kn(e, "friction_fraction", cs.jfd_friction_fraction);
+  kn(e, "residual_fraction", cs.jfd_residual_fraction);
+  kn(e, "load_cell_noise", cs.jfd_load_cell_noise);
   kn(e, "alpha", cs.jfd_alpha);
   kv(e, "window_q", cs.jfd_window_q);
   e << YAML::EndMap << YAML::EndMap << YAML::EndMap;

@@ -146,12 +146,20 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   EXPECT_EQ(d.combination, sensing::DetectorCombination::kEither);
   EXPECT_EQ(d.smd.tracker.jitter_position, 0.0005);  // the error model follows the tracker
   EXPECT_EQ(d.contact.frame, sensing::ContactFrame::kAuto);
+  EXPECT_EQ(d.jfd.model, sensing::JfdModel::kCapstan);  // the default JFD
+  o.overrides = {"sensing.collision.jfd.model=fraction", "sensing.collision.jfd.friction_fraction=0.2"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd.model, sensing::JfdModel::kFraction);
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd.friction_fraction, 0.2);
+  o.overrides = {"sensing.collision.jfd.residual_fraction=0.05", "sensing.collision.jfd.load_cell_noise=0.02"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd.residual_fraction, 0.05);
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd.load_cell_noise, 0.02);
   o.overrides = {"sensing.collision.contact_model=world"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kWorld);
   o.overrides = {"sensing.collision.contact_model=base"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kBase);
   for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1",
-                          "sensing.collision.contact_model=pinned"}) {
+                          "sensing.collision.contact_model=pinned", "sensing.collision.jfd.residual_fraction=1.5",
+                          "sensing.collision.jfd.model=spring"}) {
     o.overrides = {bad};
     try {
       experiments::detector_from_overrides(o);

@@ -233,8 +233,11 @@ struct CollisionSpec {
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
   double rearm_s = 0.0;
   // JFD (IV.1-IV.5)
+  std::string jfd_model = "capstan";  ///< capstan (the lines' friction with their direction) | fraction (IV.3-IV.5)
   double jfd_xi_floor = 1.0e-3;     ///< [N m]
-  double jfd_friction_fraction = 0.1;
+  double jfd_friction_fraction = 0.1;  ///< fraction: eps_tau of IV.3
+  double jfd_residual_fraction = 0.02;  ///< capstan: relative error of the robot-side forces
+  double jfd_load_cell_noise = 0.01;    ///< capstan: load-cell noise RMS [N]
   double jfd_alpha = 2.0;
   int jfd_window_q = 12;            ///< [samples]
 };
