@@ -7,9 +7,13 @@
 
 #include "bench_support.hpp"
 #include "tendril/model/loader.hpp"
+#include "tendril/kinematics/chain.hpp"
+#include "tendril/math/trajectory.hpp"
 #include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/jfd.hpp"
 #include "tendril/sensing/smd.hpp"
 #include "tendril/sensing/synthetic.hpp"
+#include "tendril/statics/actuation.hpp"
 
 namespace {
 
@@ -58,6 +62,40 @@ void sensing_bajo3seg_smd_update(benchmark::State& state) {
   bench::report_allocations(state, testing::allocation_count() - before);
 }
 BENCHMARK(sensing_bajo3seg_smd_update)->Name("sensing.bajo3seg.smd_update");
+
+// One JFD update of the whole robot with the capstan model (9 lines: play states, robot-side
+// forces, IV.2 and the threshold of every segment); J_joint and the model forces precomputed
+// along the Ch. IV run, load cells with the capstan friction of a line driven by its actuator.
+void sensing_bajo3seg_jfd_update(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  VecX a, b;
+  sensing::chapter4_trajectory(a, b);
+  kinematics::Workspace ws(robot);
+  statics::StaticsWorkspace sws(robot);
+  std::vector<MatX> J;
+  std::vector<VecX> psi, psi_dot, tau_lc, tau_model;
+  for (int i = 0; i < 200; ++i) {
+    VecX p(6), pd(6);
+    math::quintic(a, b, 0.0, 5.0, 1.0 + i * 0.005, p, pd);
+    kinematics::forward_kinematics(robot, ws, p);
+    J.push_back(kinematics::joint_jacobian(robot, ws, p));
+    tau_model.push_back(statics::actuation_forces(robot, sws, p, Vec6::Zero()));
+    tau_lc.push_back(1.1 * tau_model.back());
+    psi.push_back(p);
+    psi_dot.push_back(pd);
+  }
+  sensing::JfdDetector jfd(robot, sensing::JfdOptions{});
+  size_t i = 0;
+  double t = 0.0;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(jfd.update(t, psi[i], psi_dot[i], J[i], tau_lc[i], tau_model[i]));
+    t += 0.005;
+    if (++i == psi.size()) i = 0;
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+}
+BENCHMARK(sensing_bajo3seg_jfd_update)->Name("sensing.bajo3seg.jfd_update");
 
 // Algorithm 5 over d0 ... d7 with the sigma refinement, 0.5 s window at 125 Hz (63 samples).
 void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::ContactFrame frame) {
