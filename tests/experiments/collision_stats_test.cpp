@@ -68,6 +68,7 @@ TEST(CollisionTrialOnThePlant, FreeMotionRaisesNoAlarmWithTheDefaultTracker) {
   spec.tracker.installation_seed = rng();
   spec.seed = rng();
   spec.t_end = spec.duration + 0.5;
+  spec.detector.combination = sensing::DetectorCombination::kEither;  // the scenarios' default
   const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
   EXPECT_EQ(o.first_touched, -1);
   EXPECT_EQ(o.plant_failures, 0);
@@ -76,6 +77,8 @@ TEST(CollisionTrialOnThePlant, FreeMotionRaisesNoAlarmWithTheDefaultTracker) {
     EXPECT_GT(o.segments[k].max_ratio, 0.1);  // the detector ran
     EXPECT_LT(o.segments[k].max_ratio, 1.0);
     EXPECT_LT(o.segments[k].max_cusum, sensing::SmdOptions{}.cusum_limit);  // the CUSUM's margin
+    EXPECT_GT(o.segments[k].max_jfd_ratio, 0.01);  // the capstan JFD ran
+    EXPECT_LT(o.segments[k].max_jfd_ratio, 0.8);   // with margin (0.61 over 50 trials)
   }
 }
 
