@@ -49,6 +49,9 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!(distal_explains_s >= 0.0) || !std::isfinite(distal_explains_s)) {
     return fail("distal_explains_s: must be >= 0 (0: detection order only)");
   }
+  if (!(onset_explains_s >= 0.0) || !std::isfinite(onset_explains_s)) {
+    return fail("onset_explains_s: must be >= 0 (0: detection times only)");
+  }
   if (max_events < 1) return fail("max_events: must be at least 1");
   return true;
 }
@@ -122,6 +125,8 @@ void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& p
       c.smd_detected = true;
       c.smd_time = t;
       c.smd_window_index = smd_[k].state().window_start_index;
+      c.smd_onset_index = smd_onset(ki);
+      c.onset_time = smd_[k].history(c.smd_onset_index).t;
       push_event(t, ki, CollisionEventKind::kSmdDetected, s.mu_b);
       combine(ki, t);
     }
@@ -175,20 +180,36 @@ void CollisionDetector::combine(int k, double t) {
   push_event(t, k, CollisionEventKind::kCollision, 0.0);
   // Detection order: a more distal segment detected clearly earlier explains this one; with
   // distal_explains_s > 0 (a distal contact deflects the proximal segments) also one detected
-  // at the same time (within order_tie_s), as one detected shortly after does.
+  // at the same time (within order_tie_s), as one detected shortly after does. With the onsets
+  // of both deviations known (onset_explains_s > 0) they decide instead of the detection times.
+  const bool by_onset = options_.onset_explains_s > 0.0;
+  auto onsets_known = [&](const SegmentCollision& a, const SegmentCollision& b) {
+    return by_onset && a.smd_detected && b.smd_detected;
+  };
   bool explained = false;
   for (int j = k + 1; j < num_segments(); ++j) {
     const SegmentCollision& d = segments_[static_cast<size_t>(j)];
-    if (d.collision && (d.time < t - options_.order_tie_s || options_.distal_explains_s > 0.0)) explained = true;
+    if (!d.collision) continue;
+    if (onsets_known(c, d)) {
+      if (c.onset_time >= d.onset_time - options_.onset_explains_s) explained = true;
+    } else if (d.time < t - options_.order_tie_s || options_.distal_explains_s > 0.0) {
+      explained = true;
+    }
   }
   c.role = explained ? SegmentRole::kAffected : SegmentRole::kContact;
   roles_[static_cast<size_t>(k)] = c.role;
   push_event(t, k, explained ? CollisionEventKind::kAffected : CollisionEventKind::kContact, 0.0);
-  if (!explained && options_.distal_explains_s > 0.0) {
-    // A proximal segment detected shortly before was deflected by this contact.
+  if (!explained && (options_.distal_explains_s > 0.0 || by_onset)) {
+    // A proximal segment detected shortly before (or whose deviation began with this one's)
+    // was deflected by this contact.
     for (int j = 0; j < k; ++j) {
       SegmentCollision& p = segments_[static_cast<size_t>(j)];
-      if (p.role != SegmentRole::kContact || p.time < t - options_.distal_explains_s) continue;
+      if (p.role != SegmentRole::kContact) continue;
+      if (onsets_known(p, c)) {
+        if (p.onset_time < c.onset_time - options_.onset_explains_s) continue;
+      } else if (options_.distal_explains_s <= 0.0 || p.time < t - options_.distal_explains_s) {
+        continue;
+      }
       p.role = SegmentRole::kAffected;
       roles_[static_cast<size_t>(j)] = p.role;
       push_event(t, j, CollisionEventKind::kAffected, 0.0);
@@ -201,6 +222,21 @@ void CollisionDetector::combine(int k, double t) {
   }
   update_reaction(t);
   if (c.role == SegmentRole::kContact) try_locate(k, t, false);
+}
+
+long CollisionDetector::smd_onset(int k) const {
+  const SmdState& st = smd_[static_cast<size_t>(k)].state();
+  const long oldest = std::max(0L, st.samples - kSmdHistory);
+  const long newest = std::max(oldest, st.samples - 1);
+  // Where the CUSUM last left 0, no later than IV.17's window when that is open.
+  long i = st.cusum_start_index;
+  if (st.window_open || st.detected) i = std::min(i, st.window_start_index);
+  return std::clamp(i, oldest, newest);
+}
+
+bool CollisionDetector::smd_rising(int k) const {
+  const SegmentSmd& smd = smd_[static_cast<size_t>(k)];
+  return smd.state().samples > 0 && (segments_[static_cast<size_t>(k)].smd_detected || smd.state().cusum > 0.0);
 }
 
 void CollisionDetector::update_reaction(double t) {
@@ -224,8 +260,11 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const SmdState& s = smd.state();
   if (s.samples == 0) return;
   // The detection window's first sample: the SMD's when it fired, else the JFD's start time.
-  long start = c.smd_window_index;
-  if (!c.smd_detected) {
+  // With locate_from_onset, the SMD's onset (where its CUSUM last left 0), also when another
+  // detector fired first while the SMD's deviation was rising.
+  const bool from_onset = options_.locate_from_onset && smd_rising(k);
+  long start = from_onset ? (c.smd_detected ? c.smd_onset_index : smd_onset(k)) : c.smd_window_index;
+  if (!c.smd_detected && !from_onset) {
     const double t0 = jfd_.state().segments[ki].window_start;
     start = s.samples - 1;
     while (start > 0 && start > s.samples - kSmdHistory + 1 && smd.history(start - 1).t >= t0) --start;
@@ -239,7 +278,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const long N = options_.smd.filter.window, half = (N - 1) / 2;
   const long needed = std::lround(options_.contact.window_s * options_.smd.filter.rate_hz);
   double f = 0.5;
-  if (c.smd_detected) {
+  if (c.smd_detected || from_onset) {
     double step = 0.0;
     int count = 0;
     for (long i = start + half; i < s.samples && i < start + half + needed; ++i) {
@@ -249,6 +288,8 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
     }
     if (count > 0 && step > 0.0) f = std::clamp(smd.history(start).epsilon * count / step, 0.0, 1.0);
   }
+  // From the onset the crossing is of cusum_drift * epsilon, at the fraction cusum_drift * f.
+  if (from_onset) f *= options_.smd.cusum_drift;
   const long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
   const long first = std::max(oldest, contact + half + 1 + options_.contact.skip_samples);
   const long available = s.samples - first;
@@ -273,6 +314,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const SmdHistorySample& h0 = smd.history(contact);
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;
+  c.contact_time = h0.t;
   ContactSample at;
   at.theta = h0.theta;
   at.delta = h0.delta;

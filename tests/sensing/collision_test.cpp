@@ -147,6 +147,7 @@ TEST(CollisionDetector, ADistalDetectionSoonAfterAProximalOneExplainsTheProximal
     const SyntheticRun run = test::chapter4_run(cs, &tracker);
     CollisionOptions o;
     o.distal_explains_s = window;
+    o.onset_explains_s = 0.0;  // detection times only
     CollisionDetector det(test::bajo3seg(), o);
     test::feed(det, run);
     const SegmentCollision& s1 = det.segments()[0];
@@ -164,6 +165,45 @@ TEST(CollisionDetector, ADistalDetectionSoonAfterAProximalOneExplainsTheProximal
   std::string why;
   EXPECT_FALSE(bad.is_valid(&why));
   EXPECT_NE(why.find("distal_explains_s"), std::string::npos);
+}
+
+TEST(CollisionDetector, TheDeviationsOnsetsDecideWhetherADistalContactExplainsAProximalOne) {
+  // Segment 1 constrained 0.3 s before segment 2: within distal_explains_s of each other, so
+  // the detection-time rule reads one distal contact; the onsets of the two deviations (the
+  // CUSUM's last zero crossings) are 0.3 s apart, more than onset_explains_s, so the onset rule
+  // reads two contacts. Constrained 0.05 s apart, both rules read segment 1 as affected.
+  struct Case {
+    double gap, onset_explains;
+    SegmentRole expected;
+  };
+  const Case cases[] = {{0.3, 0.2, SegmentRole::kContact},
+                        {0.3, 0.0, SegmentRole::kAffected},
+                        {0.05, 0.2, SegmentRole::kAffected}};
+  for (const Case& c : cases) {
+    const SyntheticContact cs[] = {{0, 2.3, 5 * length(0) / 7}, {1, 2.3 + c.gap, 5 * length(1) / 7}};
+    SyntheticTracker tracker(tracker_options(9));
+    const SyntheticRun run = test::chapter4_run(cs, &tracker);
+    CollisionOptions o;
+    o.onset_explains_s = c.onset_explains;
+    CollisionDetector det(test::bajo3seg(), o);
+    test::feed(det, run);
+    const SegmentCollision& s1 = det.segments()[0];
+    const SegmentCollision& s2 = det.segments()[1];
+    ASSERT_TRUE(s1.collision && s2.collision) << c.gap;
+    ASSERT_TRUE(s1.smd_detected && s2.smd_detected) << c.gap;
+    ASSERT_LT(s2.time - s1.time, o.distal_explains_s) << c.gap;
+    // The onsets precede the detections and are about the constraints' gap apart.
+    EXPECT_LE(s1.onset_time, s1.time);
+    EXPECT_LE(s2.onset_time, s2.time);
+    EXPECT_NEAR(s2.onset_time - s1.onset_time, c.gap, 0.12) << c.gap;
+    EXPECT_EQ(s2.role, SegmentRole::kContact) << c.gap;
+    EXPECT_EQ(s1.role, c.expected) << c.gap << " " << c.onset_explains;
+  }
+  CollisionOptions bad;
+  bad.onset_explains_s = -1.0;
+  std::string why;
+  EXPECT_FALSE(bad.is_valid(&why));
+  EXPECT_NE(why.find("onset_explains_s"), std::string::npos);
 }
 
 TEST(CollisionDetector, EverySegmentInContactIsTheWholeArmConstraint) {

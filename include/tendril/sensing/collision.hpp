@@ -20,6 +20,14 @@
 // Proximal-first multiple contacts further apart than that stay "all contact". With
 // distal_explains_s > 0 a proximal segment detected within order_tie_s after a distal one is
 // kAffected too (without it, a tie reads as two contacts).
+// Evidence of the onsets (onset_explains_s > 0, default 0.2 s): when both segments were
+// detected by the SMD, the instants their deviations began to rise (the CUSUM's last zero
+// crossing before the detection) decide instead of the detection times: the proximal segment
+// is kAffected when its deviation began at most onset_explains_s before the distal one's (a
+// distal contact deflects the proximal segments from its own instant on, whichever detection
+// comes first), and keeps its own contact when it began earlier. A proximal contact detected
+// late then still reads as a contact, and a proximal deflection detected more than
+// distal_explains_s before the distal contact is still explained by it.
 
 #include <span>
 #include <string>
@@ -78,6 +86,16 @@ struct CollisionOptions {
   /// A detection this soon after a more proximal segment's explains that one (it becomes
   /// kAffected) [s]; 0: detection order only.
   double distal_explains_s = 0.6;
+  /// Evidence of the deviation's onset (the SMD's CUSUM last leaving 0 before the detection):
+  /// when both segments were detected by the SMD, a proximal segment whose deviation began at
+  /// most this long before the distal segment's is explained by it (kAffected), one whose
+  /// deviation began earlier has a contact of its own, whatever the detection times [s];
+  /// 0: detection times only (order_tie_s, distal_explains_s).
+  double onset_explains_s = 0.2;
+  /// Algorithm 5's contact instant from the deviation's onset (the CUSUM's last zero crossing)
+  /// rather than from the first sample of IV.17's window (also while another detector fired
+  /// first). Off by default: no gain measured on collision-stats (docs/collision-experiments.md).
+  bool locate_from_onset = false;
   bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
   int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
   bool is_valid(std::string* why) const;
@@ -88,11 +106,14 @@ struct SegmentCollision {
   bool smd_detected = false, jfd_detected = false;
   double smd_time = 0.0, jfd_time = 0.0;  ///< [s]
   long smd_window_index = 0;              ///< SMD history sample that opened the window
+  long smd_onset_index = 0;               ///< SMD history sample where its CUSUM last left 0
+  double onset_time = 0.0;                ///< instant of smd_onset_index [s] (SMD detected)
   bool collision = false;                 ///< the combined detector fired
   double time = 0.0;                      ///< when [s]
   SegmentRole role = SegmentRole::kFree;
   bool located = false;                   ///< contact estimate available
   double contact_theta = 0.0, contact_delta = 0.0;  ///< configuration at contact [rad]
+  double contact_time = 0.0;              ///< contact instant Algorithm 5 assumed [s]
   ContactEstimate estimate;
 };
 
@@ -140,6 +161,8 @@ class CollisionDetector {
   void push_event(double t, int segment, CollisionEventKind kind, double value);
   void combine(int k, double t);
   void try_locate(int k, double t, bool force);
+  long smd_onset(int k) const;
+  bool smd_rising(int k) const;
   void update_reaction(double t);
   void after_forces(double t);
 
