@@ -20,7 +20,7 @@
 // Proximal-first multiple contacts further apart than that stay "all contact". With
 // distal_explains_s > 0 a proximal segment detected within order_tie_s after a distal one is
 // kAffected too (without it, a tie reads as two contacts).
-// Evidence of the onsets (onset_explains_s > 0, default 0.2 s): when both segments were
+// Evidence of the onsets (onset_explains_s > 0, e.g. 0.2 s; default 0: off): when both segments were
 // detected by the SMD, the instants their deviations began to rise (the CUSUM's last zero
 // crossing before the detection) decide instead of the detection times: the proximal segment
 // is kAffected when its deviation began at most onset_explains_s before the distal one's (a
@@ -91,7 +91,7 @@ struct CollisionOptions {
   /// most this long before the distal segment's is explained by it (kAffected), one whose
   /// deviation began earlier has a contact of its own, whatever the detection times [s];
   /// 0: detection times only (order_tie_s, distal_explains_s).
-  double onset_explains_s = 0.2;
+  double onset_explains_s = 0.0;
   /// Algorithm 5's contact instant from the deviation's onset (the CUSUM's last zero crossing)
   /// rather than from the first sample of IV.17's window (also while another detector fired
   /// first). Off by default: no gain measured on collision-stats (docs/collision-experiments.md).
