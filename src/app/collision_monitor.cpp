@@ -47,6 +47,8 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.cusum_drift = c.cusum_drift;
   o.smd.cusum_limit = c.cusum_limit;
   o.distal_explains_s = c.distal_explains_s;
+  o.onset_explains_s = c.onset_explains_s;
+  o.locate_from_onset = c.locate_from_onset;
   // The sensor's data sheet: what the scenario's tracker claims (plant-model.md §3.1).
   const TrackerSpec& t = sc.plant.tracker;
   o.smd.tracker.jitter_position = t.jitter_position_rms;

@@ -135,7 +135,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
-        "distal_explains_s", "locate", "contact_model", "reaction",
+        "distal_explains_s", "onset_explains_s", "locate_from_onset", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd",
        {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
@@ -744,6 +744,9 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("cusum_limit")) o.cusum_limit = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("distal_explains_s"))
     o.distal_explains_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("onset_explains_s"))
+    o.onset_explains_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("locate_from_onset")) o.locate_from_onset = read_bool(c, *x);
   if (const auto x = cm.optional("reaction")) {
     const std::string r = read_choice(c, *x, "reaction", {"none", "stop_segments", "hold"});
     if (reaction_given && r != k.reaction) {
@@ -1526,6 +1529,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "cusum_drift", cs.cusum_drift);
   kn(e, "cusum_limit", cs.cusum_limit);
   kn(e, "distal_explains_s", cs.distal_explains_s);
+  kn(e, "onset_explains_s", cs.onset_explains_s);
+  kv(e, "locate_from_onset", cs.locate_from_onset);
   e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
   kv(e, "model", cs.jfd_model);
   kn(e, "xi_floor", cs.jfd_xi_floor);

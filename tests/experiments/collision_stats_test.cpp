@@ -156,13 +156,20 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   o.overrides = {"sensing.collision.jfd.residual_fraction=0.05", "sensing.collision.jfd.load_cell_noise=0.02"};
   EXPECT_EQ(experiments::detector_from_overrides(o).jfd.residual_fraction, 0.05);
   EXPECT_EQ(experiments::detector_from_overrides(o).jfd.load_cell_noise, 0.02);
+  o.overrides = {"sensing.collision.onset_explains_s=0.2", "sensing.collision.locate_from_onset=true"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.2);
+  EXPECT_TRUE(experiments::detector_from_overrides(o).locate_from_onset);
+  o.overrides = {};
+  EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.0);  // off by default
+  EXPECT_FALSE(experiments::detector_from_overrides(o).locate_from_onset);
   o.overrides = {"sensing.collision.contact_model=world"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kWorld);
   o.overrides = {"sensing.collision.contact_model=base"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kBase);
   for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1",
                           "sensing.collision.contact_model=pinned", "sensing.collision.jfd.residual_fraction=1.5",
-                          "sensing.collision.jfd.model=spring"}) {
+                          "sensing.collision.jfd.model=spring",
+                          "sensing.collision.onset_explains_s=-1", "sensing.collision.locate_from_onset=2"}) {
     o.overrides = {bad};
     try {
       experiments::detector_from_overrides(o);

@@ -227,6 +227,10 @@ struct CollisionSpec {
   double cusum_drift = 0.7;         ///< k of the SMD's CUSUM on mu_b / epsilon, in (0, 1)
   double cusum_limit = 6.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
   double distal_explains_s = 0.6;   ///< a distal detection this soon explains a proximal one [s]
+  /// Roles from the deviations' onsets: a proximal deviation that began at most this long before
+  /// the distal one is explained by it [s]; 0: detection times only (sensing::CollisionOptions).
+  double onset_explains_s = 0.0;
+  bool locate_from_onset = false;   ///< Algorithm 5's contact instant from the SMD onset
   bool locate = true;               ///< Algorithm 5 on segments in contact
   std::string contact_model = "auto";  ///< Algorithm 5's contact model: auto | base | world | normal
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
