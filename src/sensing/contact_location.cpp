@@ -214,18 +214,10 @@ struct GuessedContact {
     const Vec2 u_p(beta_p * c_p, beta_p * s_p);
     const Vec2 u_p_dot = beta_p_dot * Vec2(c_p, s_p) + beta_p * delta_p_dot * Vec2(-s_p, c_p);
     const Vec2 u_r = u - u_p, u_r_dot = u_dot - u_p_dot;
-    const double beta_r = u_r.norm();
-    double c_r = c, s_r = sn, delta_r_dot = 0.0;
-    if (beta_r > 1e-12) {
-      c_r = u_r.x() / beta_r;
-      s_r = u_r.y() / beta_r;
-      delta_r_dot = (c_r * u_r_dot.y() - s_r * u_r_dot.x()) / beta_r;
-    }
-    const double beta_r_dot = c_r * u_r_dot.x() + s_r * u_r_dot.y();
     Pose X_R;
     Mat62 J_R;
-    kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_r, c_r, s_r, X_R, J_R);
-    const Vec2 rate_r(-beta_r_dot, delta_r_dot);
+    Vec2 rate_r;
+    arc(L_rem, u_r, u_r_dot, c, sn, X_R, J_R, rate_r);
     const Vec3 p_CG = X_C.R * X_R.p;  // in B
     if (R_BG != nullptr) *R_BG = X_C.R * X_R.R;
     p = X_C.p + p_CG;
@@ -268,14 +260,8 @@ struct GuessedContact {
   // it) and its angular velocity for the rate u_dot: II.3 and the rows of II.14 of
   // kinematics::segment_pose_jacobian, without the position (the frame at sigma takes q).
   static Vec3 arc_rotation(const Vec2& u, const Vec2& u_dot, double c0, double s0, Mat3& R) {
-    const double b = u.norm();
-    double cd = c0, sd = s0, d_dot = 0.0;
-    if (b > 1e-12) {
-      cd = u.x() / b;
-      sd = u.y() / b;
-      d_dot = (cd * u_dot.y() - sd * u_dot.x()) / b;
-    }
-    const double b_dot = cd * u_dot.x() + sd * u_dot.y();
+    const Bend bend = polar(u, u_dot, c0, s0);
+    const double b = bend.b, cd = bend.c, sd = bend.s, b_dot = bend.b_dot, d_dot = bend.d_dot;
     const double sb = std::sin(b), cb = std::cos(b);
     double vers = 1.0 - cb;  // 1 - cos b without cancellation near 0
     if (std::abs(b) <= 0.05) {
@@ -293,16 +279,24 @@ struct GuessedContact {
   // arc keeps the plane (c0, s0).
   static void arc(double l, const Vec2& u, const Vec2& u_dot, double c0, double s0, Pose& X, Mat62& J,
                   Vec2& rate) {
-    const double b = u.norm();
-    double c_u = c0, s_u = s0, d_dot = 0.0;
-    if (b > 1e-12) {
-      c_u = u.x() / b;
-      s_u = u.y() / b;
-      d_dot = (c_u * u_dot.y() - s_u * u_dot.x()) / b;
+    const Bend bend = polar(u, u_dot, c0, s0);
+    kinematics::segment_pose_jacobian(l, model::kTheta0 - bend.b, bend.c, bend.s, X, J);
+    rate = Vec2(-bend.b_dot, bend.d_dot);
+  }
+  // A bend vector u = b (cos d, sin d) and its rate in polar form; a straight one keeps the
+  // plane (c0, s0) and no plane rate.
+  struct Bend {
+    double b, c, s, b_dot, d_dot;
+  };
+  static Bend polar(const Vec2& u, const Vec2& u_dot, double c0, double s0) {
+    Bend out{u.norm(), c0, s0, 0.0, 0.0};
+    if (out.b > 1e-12) {
+      out.c = u.x() / out.b;
+      out.s = u.y() / out.b;
+      out.d_dot = (out.c * u_dot.y() - out.s * u_dot.x()) / out.b;
     }
-    const double b_dot = c_u * u_dot.x() + s_u * u_dot.y();
-    kinematics::segment_pose_jacobian(l, model::kTheta0 - b, c_u, s_u, X, J);
-    rate = Vec2(-b_dot, d_dot);
+    out.b_dot = out.c * u_dot.x() + out.s * u_dot.y();
+    return out;
   }
   double sigma, L_tot, L_rem, beta_sigma;
   bool free, world, elastic, slides = false;
