@@ -40,6 +40,19 @@ TEST(CollisionTrialOnThePlant, RodMeetsThePlannedDiskAtThePlannedTime) {
 // A second rod placed on the plant's body as the first rod leaves it is met by the planned
 // point of segment 2 at the planned time (on the model's path it would be touched elsewhere or
 // not at all: the first rod blocks the chain).
+TEST(CollisionTrialOnThePlant, WholeMotionWindowKeepsTheBodyClearFromTheStart) {
+  std::mt19937_64 rng(11);
+  experiments::CollisionTrialSpec spec;
+  const double L = bajo3seg().stage(bajo3seg().segment_stages()[2]).segment.length;
+  const double t_c = experiments::place_single_contact(bajo3seg(), rng, 2, 3.0 * L / 7.0, 3.0, 3.5, spec,
+                                                       experiments::TrialWindow::kWholeMotion);
+  EXPECT_EQ(spec.t_begin, 0.0);
+  EXPECT_EQ(spec.t_end, spec.duration + 0.5);
+  // Nothing touches from the start of the motion until the planned contact, which then happens.
+  EXPECT_GT(experiments::min_body_gap(bajo3seg(), spec, 0.0, t_c - 0.05, -1, 0.0, -1.0), 0.0);
+  EXPECT_LT(experiments::min_body_gap(bajo3seg(), spec, t_c + 0.05, t_c + 0.1, -1, 0.0, -1.0), 0.0);
+}
+
 TEST(CollisionTrialOnThePlant, SecondRodOnTheBlockedChainIsMetAtThePlannedPointAndTime) {
   std::mt19937_64 rng(21);
   experiments::CollisionTrialSpec spec;
@@ -114,6 +127,7 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   for (const char* seg : {"seg1", "seg2", "seg3"}) {
     const std::string s = seg;
     EXPECT_TRUE(r.metrics.count("detection_rate." + s)) << s;
+    EXPECT_LE(metric(r, "detection_rate_within_1_2s." + s), metric(r, "detection_rate." + s)) << s;
     EXPECT_TRUE(r.metrics.count("disk_within_1." + s)) << s;
     EXPECT_TRUE(r.metrics.count("sigma_error_frac.median." + s)) << s;
   }

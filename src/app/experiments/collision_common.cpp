@@ -120,8 +120,9 @@ double segment_length(const model::Robot& robot, int segment) {
 }  // namespace
 
 double place_single_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, double sigma,
-                            double t_min, double t_max, CollisionTrialSpec& spec) {
+                            double t_min, double t_max, CollisionTrialSpec& spec, TrialWindow window) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  const bool whole = window == TrialWindow::kWholeMotion;
   const double L = segment_length(robot, segment);
   for (int attempt = 0; attempt < 50; ++attempt) {
     perturbed_chapter4(rng, 8.0 * 3.14159265358979323846 / 180.0, spec.psi_from, spec.psi_to);
@@ -131,8 +132,8 @@ double place_single_contact(const model::Robot& robot, std::mt19937_64& rng, int
     spec.obstacles.clear();
     if (!rod_in_path(robot, spec, segment, s, t_c, 0.002 + 0.003 * u(rng), ob)) continue;
     spec.obstacles = {ob};
-    spec.t_begin = std::max(0.0, t_c - 1.3);
-    spec.t_end = t_c + 1.2;
+    spec.t_begin = whole ? 0.0 : std::max(0.0, t_c - 1.3);
+    spec.t_end = whole ? spec.duration + 0.5 : t_c + 1.2;
     // Nothing touches before t_c, and only the chosen part of the body shortly after.
     if (min_body_gap(robot, spec, spec.t_begin, t_c - 0.05, -1, 0.0, -1.0) > 0.0 &&
         min_body_gap(robot, spec, spec.t_begin, t_c + 0.4, segment, s, 0.2 * L) > 1e-3) {

@@ -88,13 +88,20 @@ double min_body_gap(const model::Robot& robot, const CollisionTrialSpec& spec, d
 /// coordinate (uniform), drawn from rng.
 void perturbed_chapter4(std::mt19937_64& rng, double spread, VecX& from, VecX& to);
 
+/// The run window of a contact trial.
+enum class TrialWindow {
+  kAroundContact,  ///< from 1.3 s before the planned contact to 1.2 s after it
+  kWholeMotion,    ///< the whole quintic and 0.5 s after, as the free-motion trials (Ch. IV)
+};
+
 /// Sets up spec for a single contact: the perturbed Ch. IV trajectory (spread 8 deg), a rod
 /// (radius 2-5 mm) in the path of (segment, sigma) at a time in [t_min, t_max] (uniform)
-/// clear of the rest of the body, and the run window around it (from 1.3 s before the
-/// contact to 1.2 s after). sigma < 0 draws it uniformly from disk 2 to the end disk. Returns
-/// the planned contact time. Throws std::runtime_error when no placement is found.
+/// clear of the rest of the body from the window's start, and the run window (`window`).
+/// sigma < 0 draws it uniformly from disk 2 to the end disk. Returns the planned contact
+/// time. Throws std::runtime_error when no placement is found.
 double place_single_contact(const model::Robot& robot, std::mt19937_64& rng, int segment, double sigma,
-                            double t_min, double t_max, CollisionTrialSpec& spec);
+                            double t_min, double t_max, CollisionTrialSpec& spec,
+                            TrialWindow window = TrialWindow::kAroundContact);
 
 /// Adds a second rod in the path of (segment, sigma) at t_c, clear of the body elsewhere
 /// until then; false when none is found in a few draws.

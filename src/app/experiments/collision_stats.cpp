@@ -17,6 +17,8 @@ namespace tendril::app::experiments {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Detections within this time of the contact: the post-contact span of the around-contact window.
+constexpr double kSoonS = 1.2;
 
 const char* role_name(sensing::SegmentRole r) {
   switch (r) {
@@ -66,6 +68,11 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   ExperimentResult res;
   res.robot = robot.name();
   auto seg_name = [&](int k) { return robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name; };
+  // Contact trials run the whole Ch. IV motion, as the free-motion trials and the reference's
+  // experiments do: the baseline has the motion before the contact to adapt, the detector and
+  // Algorithm 5 the rest of it to finish (detection_rate_within_1_2s keeps the short window's
+  // figure).
+  const TrialWindow window = TrialWindow::kWholeMotion;
   int done = 0;
   const int total = (nseg + 1 + (nseg >= 2 ? 1 : 0)) * n;
   auto progress = [&](const char*, int) { options.report_progress(done++, total); };
@@ -120,13 +127,13 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
-    int touched = 0, detected = 0, detected_any = 0, located = 0, within1 = 0;
+    int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
     std::vector<double> sigma_err;
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
       std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>((k + 1) * 1000003 + i)));
       CollisionTrialSpec spec = new_spec(rng);
-      const double t_c = place_single_contact(robot, rng, k, -1.0, 1.5, 3.5, spec);
+      const double t_c = place_single_contact(robot, rng, k, -1.0, 1.5, 3.5, spec, window);
       const CollisionTrialOutcome o = run_collision_trial(robot, spec);
       const CollisionTrialOutcome::Segment& s = o.segments[static_cast<size_t>(k)];
       ExperimentRow row;
@@ -150,6 +157,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       row.add("valid", 1.0).add("contact_time_s", s.contact_time).add("sigma_true_mm", s.contact_sigma * 1e3);
       const bool det = detected_after_contact(s);
       detected += det;
+      detected_soon += det && s.detection.time - s.contact_time <= kSoonS;
       row.add("detected", det ? 1.0 : 0.0);
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
@@ -174,7 +182,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
         row.add("disk_true", static_cast<double>(disk_true))
             .add("disk_est", static_cast<double>(e.disk))
             .add("sigma_est_mm", e.sigma * 1e3)
-            .add("sigma_std_mm", e.sigma_std * 1e3);
+            .add("sigma_std_mm", e.sigma_std * 1e3)
+            .add("contact_model", std::string(sensing::contact_frame_name(e.frame)));
       }
       if (k > 0) {
         // A single contact on a distal segment: it alone reads "contact".
@@ -191,6 +200,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const std::string nm = seg_name(k);
     res.metrics["trials_valid." + nm] = touched;
     res.metrics["detection_rate." + nm] = touched > 0 ? static_cast<double>(detected) / touched : kNaN;
+    res.metrics["detection_rate_within_1_2s." + nm] =
+        touched > 0 ? static_cast<double>(detected_soon) / touched : kNaN;
     res.metrics["detection_rate_any." + nm] = touched > 0 ? static_cast<double>(detected_any) / touched : kNaN;
     res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
     res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
@@ -212,7 +223,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const int b = nseg >= 3 ? (pair == 0 ? 1 : 2) : 1;
     CollisionTrialSpec spec = new_spec(rng);
     std::uniform_real_distribution<double> u(0.0, 1.0);
-    const double t1 = place_single_contact(robot, rng, a, -1.0, 1.2, 1.8, spec);
+    const double t1 = place_single_contact(robot, rng, a, -1.0, 1.2, 1.8, spec, window);
     const double t2 = t1 + 1.2 + 0.4 * u(rng);
     const double Lb = robot.stage(robot.segment_stages()[static_cast<size_t>(b)]).segment.length;
     ExperimentRow row;
@@ -221,7 +232,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       res.rows.push_back(row.add("valid", 0.0));
       continue;
     }
-    spec.t_end = t2 + 1.0;
+    if (window == TrialWindow::kAroundContact) spec.t_end = t2 + 1.0;
     const CollisionTrialOutcome o = run_collision_trial(robot, spec);
     const auto& sa = o.segments[static_cast<size_t>(a)];
     const auto& sb = o.segments[static_cast<size_t>(b)];
