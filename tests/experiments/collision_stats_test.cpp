@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <random>
+#include <string>
+#include <variant>
 
 #include "experiments/collision_common.hpp"
 #include "tendril/app/experiment.hpp"
@@ -135,6 +137,22 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   EXPECT_TRUE(r.metrics.count("dual_discrimination_rate"));
   EXPECT_EQ(metric(r, "pre_contact_alarms"), 0.0);
   EXPECT_EQ(r.rows.size(), 2u * 5u);
+  // Every valid contact trial records how hard the plant's body pressed on the rod.
+  int valid_contacts = 0;
+  for (const ExperimentRow& row : r.rows) {
+    double valid = 0.0, force = -1.0;
+    std::string kind;
+    for (const auto& [name, value] : row.cells) {
+      if (name == "valid") valid = std::get<double>(value);
+      if (name == "max_contact_force_g") force = std::get<double>(value);
+      if (name == "kind") kind = std::get<std::string>(value);
+    }
+    if (kind.rfind("seg", 0) != 0 || valid != 1.0) continue;
+    ++valid_contacts;
+    EXPECT_GT(force, 0.0) << kind;
+    EXPECT_LT(force, 1000.0) << kind;  // grams-force: a rod contact of a few newtons at most
+  }
+  EXPECT_GT(valid_contacts, 0);
 }
 
 TEST(CollisionStatsExperiment, RejectsOverridesOtherThanTheTracker) {

@@ -351,6 +351,7 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
       if (c.stage < 0) continue;
       const int s = robot.stage(c.stage).segment_index;
       CollisionTrialOutcome::Segment& seg = out.segments[static_cast<size_t>(s)];
+      seg.max_contact_force = std::max(seg.max_contact_force, c.normal_force);
       if (seg.touched) continue;
       seg.touched = true;
       seg.contact_time = t + dt;

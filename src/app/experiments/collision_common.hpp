@@ -40,6 +40,7 @@ struct CollisionTrialOutcome {
     bool touched = false;         ///< the plant reported a body contact on the segment
     double contact_time = 0.0;    ///< first contact [s]
     double contact_sigma = 0.0;   ///< its arc length [m]
+    double max_contact_force = 0.0;  ///< largest normal force of an obstacle on the segment [N]
     sensing::SegmentCollision detection;
     double max_ratio = 0.0;       ///< largest mu_b / epsilon over the enabled samples
     double max_cusum = 0.0;       ///< largest CUSUM S of the SMD

@@ -19,6 +19,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Detections within this time of the contact: the post-contact span of the around-contact window.
 constexpr double kSoonS = 1.2;
+constexpr double kGram = 9.80665e-3;  ///< one gram-force [N]
 
 const char* role_name(sensing::SegmentRole r) {
   switch (r) {
@@ -128,7 +129,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
-    std::vector<double> sigma_err;
+    std::vector<double> sigma_err, found_force, missed_force;
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
       std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>((k + 1) * 1000003 + i)));
@@ -155,9 +156,11 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       }
       ++touched;
       row.add("valid", 1.0).add("contact_time_s", s.contact_time).add("sigma_true_mm", s.contact_sigma * 1e3);
+      row.add("max_contact_force_g", s.max_contact_force / kGram);
       const bool det = detected_after_contact(s);
       detected += det;
       detected_soon += det && s.detection.time - s.contact_time <= kSoonS;
+      (det ? found_force : missed_force).push_back(s.max_contact_force / kGram);
       row.add("detected", det ? 1.0 : 0.0);
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
@@ -206,6 +209,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
     res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
     res.metrics["sigma_error_frac.median." + nm] = quantile(sigma_err, 0.5);
+    // How hard the contacts pressed: the detected and the missed ones, in grams-force.
+    res.metrics["contact_force_g.median.detected." + nm] = quantile(found_force, 0.5);
+    res.metrics["contact_force_g.max.missed." + nm] = quantile(missed_force, 1.0);
   }
   res.metrics["latency_s.median"] = quantile(latencies, 0.5);
   res.metrics["latency_s.p95"] = quantile(latencies, 0.95);
