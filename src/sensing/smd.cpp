@@ -136,7 +136,10 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
 
   // CUSUM of the normalised deviation over the enabled samples.
   if (out_.enabled && out_.epsilon > 0.0) {
-    if (s.cusum == 0.0) s.cusum_start_index = s.samples;
+    if (s.cusum == 0.0) {
+      s.cusum_start_index = s.samples;
+      s.baseline_onset = s.baseline;  // before this sample adapts b
+    }
     s.cusum = std::max(0.0, s.cusum + std::min(out_.mu_b / out_.epsilon, 4.0) - options_.cusum_drift);
   } else {
     s.cusum = 0.0;
@@ -188,6 +191,11 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
     // Contact location starts from IV.17's window if it was open, else where S left 0.
     if (!was_open) s.window_start_index = s.cusum_start_index;
     out_.detected_now = true;
+  }
+  // The deviation that was detected began where S last left 0 (IV.17's window opens later:
+  // mu_b > epsilon implies S > 0): b returns to its value there and stays frozen until rearm().
+  if (out_.detected_now && use_baseline && options_.baseline_rollback && s.cusum > 0.0) {
+    s.baseline = s.baseline_onset;
   }
 
   SmdHistorySample& h = s.history[static_cast<size_t>(s.samples % kSmdHistory)];

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "sensing_test_util.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/testing/alloc_counter.hpp"
@@ -124,6 +126,50 @@ TEST(ScrewMotionDeviation, CusumSumsTheNormalisedDeviationAndRearmClearsIt) {
   smd.rearm();
   EXPECT_EQ(smd.state().cusum, 0.0);
   EXPECT_FALSE(smd.state().detected);
+}
+
+TEST(ScrewMotionDeviation, DetectionRollsTheBaselineBackToTheDeviationsOnset) {
+  // A slow contact: the end disk's reading drifts from the free motion by up to 4 mm over
+  // 0.5 s, so the deviation rises through the band between cusum_drift * epsilon and epsilon
+  // where b still adapts, until the detection. With baseline_rollback (default) b returns at
+  // the detection to its value before the sample where S last left 0, and stays there through
+  // the hold; without it b keeps the ramp's part. Before the detection both are the same.
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  SmdOptions on_options, off_options;
+  off_options.baseline_rollback = false;
+  SegmentSmd on(0.05, on_options), off(0.05, off_options);
+  auto reading = [&](size_t i) {
+    Pose X = run.base[i][0].inverse() * run.end[i][0];
+    if (i > 300) X.p += std::min(1.0, static_cast<double>(i - 300) / 60.0) * Vec3(0.004, 0.0, 0.0);
+    return X;
+  };
+  std::map<long, Vec3> b_before;  // history sample number -> b before that sample's update
+  bool detected = false;
+  size_t at = 0;
+  for (size_t i = 0; i < run.t.size() && !detected; ++i) {
+    const Pose X = reading(i);
+    b_before[on.state().samples] = on.state().baseline;
+    const SmdSample& s = on.update(run.t[i], X, run.psi[i][0], run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    off.update(run.t[i], X, run.psi[i][0], run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    detected = s.detected_now;
+    at = i;
+    if (!detected) {
+      EXPECT_LT((on.state().baseline - off.state().baseline).norm(), 1e-15) << i;
+    }
+  }
+  ASSERT_TRUE(detected);
+  ASSERT_TRUE(off.state().detected);
+  EXPECT_GT(at, 300u);
+  const long onset = on.state().cusum_start_index;
+  ASSERT_TRUE(b_before.count(onset));
+  EXPECT_LT((on.state().baseline - b_before[onset]).norm(), 1e-15);
+  EXPECT_GT((off.state().baseline - on.state().baseline).norm(), 1e-6);  // the ramp's leak [m]
+  const Vec3 b = on.state().baseline;
+  for (size_t i = at + 1; i < at + 50 && i < run.t.size(); ++i) {  // frozen while latched
+    on.update(run.t[i], reading(i), run.psi[i][0], run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+  }
+  EXPECT_EQ(on.state().baseline, b);
+  EXPECT_TRUE(on.state().detected);
 }
 
 TEST(SmdOptions, RejectsBadValuesNamingTheField) {

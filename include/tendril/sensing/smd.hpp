@@ -67,6 +67,11 @@ struct SmdOptions {
   double baseline_time = 2.0;      ///< forgetting time of the bias baseline [s]; 0: off
   double baseline_gate = 0.5;      ///< innovations of the baseline clipped to gate * epsilon
   double baseline_prior_s = 0.25;  ///< weight of the prior b = 0: samples at 0.1 rad/s [s]
+  /// On a detection b returns to its value where the detected deviation began (the CUSUM's
+  /// last zero crossing, before that sample adapted b): the samples of the contact's rising
+  /// ramp that stayed below epsilon do not leave part of the step in b through the hold and
+  /// the rearm. Free motion without a detection is unchanged. false: b keeps them.
+  bool baseline_rollback = true;
   double cusum_drift = 0.7;        ///< k of the CUSUM on mu_b / epsilon (< 1)
   double cusum_limit = 6.0;        ///< h of the CUSUM [samples x ratio]; 0: off (IV.17 only)
   TrackerErrorModel tracker;
@@ -121,6 +126,7 @@ struct SmdState {
   long samples = 0;                 ///< history samples written (monotonic)
   double cusum = 0.0;               ///< S of the CUSUM
   long cusum_start_index = 0;       ///< history sample where S last left 0
+  Vec3 baseline_onset = Vec3::Zero();  ///< b when S last left 0 (baseline_rollback)
   std::array<SmdHistorySample, kSmdHistory> history{};
 };
 
@@ -139,7 +145,8 @@ class SegmentSmd {
   const SmdSample& update(double t, const Pose& X_BG, double theta, double delta,
                           double theta_dot, double delta_dot);
 
-  /// Clears a latched detection and the CUSUM (the window and baseline stay).
+  /// Clears a latched detection and the CUSUM (the window and baseline stay; b was frozen
+  /// from the detection on).
   void rearm();
   void reset();
 
