@@ -3,8 +3,10 @@
 # A = Psi(2.0 s) and B = Psi(3.0 s) of the Ch. IV quintic (the quintic is a straight line in Psi, so
 # A -> B crosses the default's contact configuration Psi(2.5 s) half-way), 1 s per leg, starting at
 # 0.5 s: segment 2 touches the sphere at about 1.0 s + 2 i (i = 0 ... 9) and leaves it on the way
-# back. rearm_s re-arms the SMD 1.2 s after each detection, during the next leg towards the sphere.
-# smd.detect_latency_s.spread is max - min of (detection - plant contact) over the ten impacts.
+# back. rearm_s re-arms the SMD and the JFD 1.2 s after each of their detections, during the next
+# leg towards the sphere. smd.detect_latency_s.spread is max - min of (detection - plant contact)
+# over the ten impacts for segment 2's SMD; collision.detect_latency_s.spread the same for the
+# instant the robot notices each impact (the first SMD or JFD detection on any segment).
 name: collision-repeat
 description: "Segment 2 strikes a rigid sphere ten times (back-and-forth along the Ch. IV path); spread of the SMD detection instants"
 robot: bajo3seg
@@ -60,3 +62,6 @@ checks:
   - {metric: smd.false_alarms, op: "==", limit: 0}
   - {metric: smd.detect_latency_s.spread, op: "<=", limit: 0.07}
   - {metric: smd.detect_latency_s.mean.seg2, op: "<=", limit: 0.6}
+  - {metric: collision.detected_impacts.seg2, op: "==", limit: 10}
+  - {metric: jfd.false_alarms, op: "==", limit: 0}
+  - {metric: collision.detect_latency_s.spread, op: "<=", limit: 0.07}

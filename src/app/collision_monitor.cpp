@@ -121,6 +121,10 @@ CollisionMonitor::CollisionMonitor(const Scenario& sc, const model::Robot& robot
   detections_.resize(static_cast<size_t>(nseg_));
   for (auto& v : detections_) v.reserve(kMaxDetections);
   last_detect_.assign(static_cast<size_t>(nseg_), kNaN);
+  jfd_detections_.resize(static_cast<size_t>(nseg_));
+  for (auto& v : jfd_detections_) v.reserve(kMaxDetections);
+  jfd_last_detect_.assign(static_cast<size_t>(nseg_), kNaN);
+  jfd_latched_.assign(static_cast<size_t>(nseg_), false);
   onsets_.resize(static_cast<size_t>(nseg_));
   for (auto& v : onsets_) v.reserve(kMaxDetections);
   last_on_.assign(static_cast<size_t>(nseg_), -1e300);
@@ -220,6 +224,19 @@ void CollisionMonitor::force_sample(double t, const VecX& psi_cmd, const hal::Ro
   const MatX& J = kinematics::joint_jacobian(robot_, ws_, psi_cmd);
   const VecX& tau_model = statics::actuation_forces(robot_, *sws_, psi_cmd, Vec6::Zero());
   det_.update_forces(t, psi_cmd, force_psi_dot_, J, effort_, tau_model);
+  // Repeated impacts: the JFD is rearmed as the SMD is (rearm_s after its detection); its
+  // instants feed the combined per-impact metrics (collision.detect_latency_s.*).
+  for (int s = 0; s < nseg_; ++s) {
+    const auto i = static_cast<size_t>(s);
+    const bool detected = det_.jfd().state().segments[i].detected;
+    if (detected && !jfd_latched_[i]) {
+      if (jfd_detections_[i].size() < jfd_detections_[i].capacity()) jfd_detections_[i].push_back(t);
+      jfd_last_detect_[i] = t;
+    } else if (detected && spec_.rearm_s > 0.0 && t - jfd_last_detect_[i] >= spec_.rearm_s) {
+      det_.jfd().rearm(s);
+    }
+    jfd_latched_[i] = det_.jfd().state().segments[i].detected;
+  }
 }
 
 void CollisionMonitor::contact_sample(double t, const PlantTruth& truth) {
@@ -328,7 +345,10 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
       }
     }
     if (jfd_on_) {
-      if (c.jfd_detected && !contact_within(c.jfd_time)) ++jfd_false_alarms;
+      for (double t : jfd_detections_[i]) {
+        if (!contact_within(t)) ++jfd_false_alarms;
+      }
+      M["jfd.detections." + nm] = static_cast<double>(jfd_detections_[i].size());
       M["jfd.detected." + nm] = c.jfd_detected ? 1.0 : 0.0;
       if (c.jfd_detected) M["jfd.detect_time_s." + nm] = c.jfd_time;
       if (c.jfd_detected && !onsets[i].empty() && c.jfd_time >= onsets[i].front()) {
@@ -378,14 +398,55 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
         best_seg = s;
       }
     }
+    // Per impact, the instant the robot notices it: the first detection by any of the run's
+    // detectors (SMD, rearmed JFD) on any segment after the onset and before the next one.
+    if (!onsets[i].empty()) {
+      std::vector<double> lat;
+      for (size_t k = 0; k < onsets[i].size(); ++k) {
+        const double a = onsets[i][k];
+        const double b = k + 1 < onsets[i].size() ? onsets[i][k + 1] : 1e300;
+        double first = 1e300;
+        for (int j = 0; j < nseg_; ++j) {
+          const auto jj = static_cast<size_t>(j);
+          auto earliest = [&](const std::vector<double>& v) {
+            for (double t : v) {
+              if (t >= a && t < b) {
+                first = std::min(first, t);
+                break;
+              }
+            }
+          };
+          if (smd_on_) earliest(detections_[jj]);
+          if (jfd_on_) earliest(jfd_detections_[jj]);
+        }
+        if (first < 1e300) lat.push_back(first - a);
+      }
+      M["collision.detected_impacts." + nm] = static_cast<double>(lat.size());
+      if (lat.size() >= 2) {
+        const auto [lo, hi] = std::minmax_element(lat.begin(), lat.end());
+        double mean = 0.0, var = 0.0;
+        for (double l : lat) mean += l;
+        mean /= static_cast<double>(lat.size());
+        for (double l : lat) var += (l - mean) * (l - mean);
+        M["collision.detect_latency_s.spread." + nm] = *hi - *lo;
+        M["collision.detect_latency_s.std." + nm] = std::sqrt(var / static_cast<double>(lat.size() - 1));
+        M["collision.detect_latency_s.mean." + nm] = mean;
+      }
+      if (!smd_on_ && onsets[i].size() > best_impacts) {
+        best_impacts = onsets[i].size();
+        best_seg = s;
+      }
+    }
   }
   if (smd_on_) {
     M["smd.false_alarms"] = false_alarms;
     M["smd.detections_before_contact"] = before_contact;
-    if (best_seg >= 0 && best_impacts >= 2) {
-      const std::string& nm = robot_.stage(robot_.segment_stages()[static_cast<size_t>(best_seg)]).name;
-      const auto it = M.find("smd.detect_latency_s.spread." + nm);
-      if (it != M.end()) M["smd.detect_latency_s.spread"] = it->second;
+  }
+  if (best_seg >= 0 && best_impacts >= 2) {
+    const std::string& nm = robot_.stage(robot_.segment_stages()[static_cast<size_t>(best_seg)]).name;
+    for (const char* d : {"smd", "collision"}) {
+      const auto it = M.find(std::string(d) + ".detect_latency_s.spread." + nm);
+      if (it != M.end()) M[std::string(d) + ".detect_latency_s.spread"] = it->second;
     }
   }
   int contact_segments = 0;

@@ -83,6 +83,9 @@ class CollisionMonitor {
   bool hold_all_ = false;
   std::vector<std::vector<double>> detections_;  // per segment: SMD detection instants
   std::vector<double> last_detect_;              // per segment, for rearming
+  std::vector<std::vector<double>> jfd_detections_;  // per segment: JFD detection instants
+  std::vector<double> jfd_last_detect_;          // per segment, for rearming the JFD
+  std::vector<bool> jfd_latched_;                // per segment: the JFD's flag at the last sample
   std::vector<std::vector<double>> onsets_;      // per segment: plant contact onsets [s]
   std::vector<double> last_on_;                  // per segment: last instant in contact [s]
   int c_smd_ = -1, c_eps_ = -1, c_smd_flag_ = -1, c_jfd_ = -1, c_xi_ = -1, c_jfd_flag_ = -1,

@@ -86,7 +86,7 @@ TEST(CollisionScenarios, EverySegmentInContactIsTheWholeArmConstraint) {
   EXPECT_TRUE(r.whole_arm);
 }
 
-TEST(CollisionScenarios, TenImpactsOnSegmentTwoAreEachDetectedOnce) {
+TEST(CollisionScenarios, TenImpactsOnSegmentTwoAreEachDetectedOnceWithinTheReferenceSpread) {
   const CollisionTrialResult r = run_collision_trial(resolve_scenario("collision-repeat"));
   const CollisionTrialSegment& s = r.segments[1];
   EXPECT_EQ(s.impacts, 10);
@@ -95,9 +95,18 @@ TEST(CollisionScenarios, TenImpactsOnSegmentTwoAreEachDetectedOnce) {
   EXPECT_EQ(r.false_alarms, 0);
   EXPECT_LE(metric(r, "smd.detect_latency_s.mean.seg2"), 0.6);
   EXPECT_LE(metric(r, "smd.detect_latency_s.seg2"), 0.6);  // the first impact's
-  // The reference's 0.07 s spread of the detection instant: measured 0.072 s with seed 1
-  // (tracker and record rates quantise both instants to 8 ms); reported, see docs/sensing.md.
-  EXPECT_LE(metric(r, "smd.detect_latency_s.spread"), 0.1);
+  // The reference's 0.07 s spread of the detection instant (Fig. IV.12), segment 2's SMD alone:
+  // 0.064 s on the scenario's seed 1 with the baseline rolled back to the deviation's onset
+  // (0.080 s without); not reached on every seed (docs/collision-experiments.md).
+  EXPECT_LE(metric(r, "smd.detect_latency_s.spread"), 0.07);
+  // The instant the robot notices each impact: the first detection by the SMD or the rearmed
+  // JFD on any segment (segment 1's load cells feel the contact on segment 2 first).
+  EXPECT_EQ(metric(r, "collision.detected_impacts.seg2"), 10.0);
+  EXPECT_EQ(metric(r, "jfd.detections.seg1"), 10.0);  // rearmed: once per impact
+  EXPECT_EQ(metric(r, "jfd.false_alarms"), 0.0);
+  EXPECT_LE(metric(r, "collision.detect_latency_s.spread"), 0.07);
+  EXPECT_LE(metric(r, "collision.detect_latency_s.mean.seg2"),
+            metric(r, "smd.detect_latency_s.mean.seg2"));  // never later than the SMD alone
 }
 
 TEST(CollisionScenarios, JointForceDeviationDetectsTheSphereWithoutFalseAlarm) {

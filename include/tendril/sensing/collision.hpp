@@ -149,6 +149,8 @@ class CollisionDetector {
   const SegmentSmd& smd(int k) const { return smd_[static_cast<size_t>(k)]; }
   SegmentSmd& smd(int k) { return smd_[static_cast<size_t>(k)]; }
   const JfdDetector& jfd() const { return jfd_; }
+  /// For rearming a segment's JFD (repeated impacts); the segment's combined state stays.
+  JfdDetector& jfd() { return jfd_; }
   const std::vector<SegmentCollision>& segments() const { return segments_; }
   const std::vector<CollisionEvent>& events() const { return events_; }
   int dropped_events() const { return dropped_events_; }
