@@ -3,6 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "bench_support.hpp"
@@ -122,6 +123,43 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::Contact
   bench::report_allocations(state, testing::allocation_count() - before);
   state.counters["window"] = static_cast<double>(window.size());
 }
+// The contact instant searched with the disk (contact.onset_search_s = onset_search_after_s =
+// 0.3 s: seven candidate instants 0.1 s apart around the assumed one, stage 1 on every 8th
+// window sample, then Algorithm 5 and the refinement at the chosen instant); kAuto.
+void sensing_bajo3seg_contact_estimate_instant(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  sensing::SegmentSmd smd(0.049, sensing::SmdOptions{});
+  std::vector<sensing::ContactSample> window;
+  for (size_t i = 0; i < s.t.size(); ++i) {
+    const sensing::SmdSample& o = smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
+    if (o.valid && o.t > 2.85 && window.size() < 63) {
+      const sensing::SmdHistorySample& h = smd.history(smd.state().samples - 1);
+      window.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
+    }
+  }
+  std::vector<sensing::ContactSample> onsets;
+  for (int j = 0; j < 7; ++j) {
+    const auto i = static_cast<size_t>(std::lround((2.5 + 0.1 * (j <= 3 ? -j : j - 3)) * 125));
+    sensing::ContactSample at;
+    at.theta = s.theta[i];
+    at.delta = s.delta[i];
+    onsets.push_back(at);
+  }
+  sensing::ContactLocationOptions opts;
+  opts.onset_search_s = opts.onset_search_after_s = 0.3;
+  sensing::ContactEstimate est;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    sensing::estimate_contact_location_and_instant(0.049, 7, onsets, window, opts, est);
+    benchmark::DoNotOptimize(est.sigma);
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+  state.counters["window"] = static_cast<double>(window.size());
+  state.counters["instants"] = static_cast<double>(onsets.size());
+}
+BENCHMARK(sensing_bajo3seg_contact_estimate_instant)->Name("sensing.bajo3seg.contact_estimate_instant");
+
 // Default: both contact models searched (kAuto: A2 and elastic); the A2, world-fixed and
 // elastic models alone for comparison under the same load.
 BENCHMARK_CAPTURE(sensing_bajo3seg_contact_estimate, auto, sensing::ContactFrame::kAuto)

@@ -49,6 +49,9 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.distal_explains_s = c.distal_explains_s;
   o.onset_explains_s = c.onset_explains_s;
   o.locate_from_onset = c.locate_from_onset;
+  o.contact.onset_search_s = c.contact_onset_search_s;
+  o.contact.onset_search_after_s = c.contact_onset_search_after_s;
+  o.jfd_onset_fraction = c.jfd_onset_fraction;
   // The sensor's data sheet: what the scenario's tracker claims (plant-model.md §3.1).
   const TrackerSpec& t = sc.plant.tracker;
   o.smd.tracker.jitter_position = t.jitter_position_rms;

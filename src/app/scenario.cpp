@@ -135,7 +135,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
-        "distal_explains_s", "onset_explains_s", "locate_from_onset", "locate", "contact_model", "reaction",
+        "distal_explains_s", "onset_explains_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
+        "jfd_onset_fraction", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd",
        {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
@@ -747,6 +748,18 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("onset_explains_s"))
     o.onset_explains_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("locate_from_onset")) o.locate_from_onset = read_bool(c, *x);
+  if (const auto x = cm.optional("contact_onset_search_s"))
+    o.contact_onset_search_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("contact_onset_search_after_s"))
+    o.contact_onset_search_after_s = read_si(c, *x, Sign::kNonNegative);
+  if (o.contact_onset_search_s + o.contact_onset_search_after_s > 1.5) {
+    fail(c, *cm.optional(o.contact_onset_search_after_s > 0.0 ? "contact_onset_search_after_s" : "contact_onset_search_s"),
+         "contact_onset_search_s + contact_onset_search_after_s must be at most 1.5 s (the SMD history)");
+  }
+  if (const auto x = cm.optional("jfd_onset_fraction")) {
+    o.jfd_onset_fraction = read_si(c, *x, Sign::kNonNegative);
+    if (!(o.jfd_onset_fraction < 1.0)) fail(c, *x, "must be below 1 (a fraction of xi)");
+  }
   if (const auto x = cm.optional("reaction")) {
     const std::string r = read_choice(c, *x, "reaction", {"none", "stop_segments", "hold"});
     if (reaction_given && r != k.reaction) {
@@ -1531,6 +1544,9 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "distal_explains_s", cs.distal_explains_s);
   kn(e, "onset_explains_s", cs.onset_explains_s);
   kv(e, "locate_from_onset", cs.locate_from_onset);
+  kn(e, "contact_onset_search_s", cs.contact_onset_search_s);
+  kn(e, "contact_onset_search_after_s", cs.contact_onset_search_after_s);
+  kn(e, "jfd_onset_fraction", cs.jfd_onset_fraction);
   e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
   kv(e, "model", cs.jfd_model);
   kn(e, "xi_floor", cs.jfd_xi_floor);

@@ -1,7 +1,9 @@
 #include "tendril/sensing/collision.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 #include "tendril/model/error.hpp"
 
@@ -52,6 +54,9 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!(onset_explains_s >= 0.0) || !std::isfinite(onset_explains_s)) {
     return fail("onset_explains_s: must be >= 0 (0: detection times only)");
   }
+  if (!(jfd_onset_fraction >= 0.0 && jfd_onset_fraction < 1.0)) {
+    return fail("jfd_onset_fraction: must be in [0, 1) (0: the JFD window's start)");
+  }
   if (max_events < 1) return fail("max_events: must be at least 1");
   return true;
 }
@@ -78,6 +83,7 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
   }
   segments_.resize(segs.size());
   roles_.resize(segs.size(), SegmentRole::kFree);
+  jfd_quiet_.resize(segs.size(), 0.0);
   events_.reserve(static_cast<size_t>(options_.max_events));
   window_.reserve(kSmdHistory);
   reaction_.num_segments = static_cast<int>(segs.size());
@@ -89,6 +95,7 @@ void CollisionDetector::reset() {
   jfd_.reset();
   for (SegmentCollision& s : segments_) s = SegmentCollision{};
   std::fill(roles_.begin(), roles_.end(), SegmentRole::kFree);
+  std::fill(jfd_quiet_.begin(), jfd_quiet_.end(), 0.0);
   events_.clear();
   dropped_events_ = 0;
   whole_arm_ = false;
@@ -137,7 +144,9 @@ void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& p
 void CollisionDetector::update_forces(double t, const Eigen::Ref<const MatX>& J_joint,
                                       const Eigen::Ref<const VecX>& tau_lc,
                                       const Eigen::Ref<const VecX>& tau_model) {
-  if (jfd_.update(t, J_joint, tau_lc, tau_model)) after_forces(t);
+  const bool fired = jfd_.update(t, J_joint, tau_lc, tau_model);
+  track_jfd_onset(t);
+  if (fired) after_forces(t);
 }
 
 void CollisionDetector::update_forces(double t, const Eigen::Ref<const VecX>& psi,
@@ -145,7 +154,17 @@ void CollisionDetector::update_forces(double t, const Eigen::Ref<const VecX>& ps
                                       const Eigen::Ref<const MatX>& J_joint,
                                       const Eigen::Ref<const VecX>& tau_lc,
                                       const Eigen::Ref<const VecX>& tau_model) {
-  if (jfd_.update(t, psi, psi_dot, J_joint, tau_lc, tau_model)) after_forces(t);
+  const bool fired = jfd_.update(t, psi, psi_dot, J_joint, tau_lc, tau_model);
+  track_jfd_onset(t);
+  if (fired) after_forces(t);
+}
+
+void CollisionDetector::track_jfd_onset(double t) {
+  if (!(options_.jfd_onset_fraction > 0.0)) return;
+  for (size_t k = 0; k < jfd_quiet_.size(); ++k) {
+    const JfdSegment& j = jfd_.state().segments[k];
+    if (!j.detected && j.chi <= options_.jfd_onset_fraction * j.xi) jfd_quiet_[k] = t;
+  }
 }
 
 void CollisionDetector::after_forces(double t) {
@@ -155,6 +174,8 @@ void CollisionDetector::after_forces(double t) {
     if (j.detected && !c.jfd_detected) {
       c.jfd_detected = true;
       c.jfd_time = t;
+      c.jfd_onset_time = options_.jfd_onset_fraction > 0.0 ? std::min(jfd_quiet_[static_cast<size_t>(k)], j.window_start)
+                                                           : j.window_start;
       push_event(t, k, CollisionEventKind::kJfdDetected, j.chi);
       combine(k, t);
     }
@@ -259,13 +280,15 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const SegmentSmd& smd = smd_[ki];
   const SmdState& s = smd.state();
   if (s.samples == 0) return;
-  // The detection window's first sample: the SMD's when it fired, else the JFD's start time.
+  // The detection window's first sample: the SMD's when it fired, else the JFD's onset
+  // (SegmentCollision::jfd_onset_time: its Q-window's start, or with jfd_onset_fraction where
+  // chi began to rise).
   // With locate_from_onset, the SMD's onset (where its CUSUM last left 0), also when another
   // detector fired first while the SMD's deviation was rising.
   const bool from_onset = options_.locate_from_onset && smd_rising(k);
   long start = from_onset ? (c.smd_detected ? c.smd_onset_index : smd_onset(k)) : c.smd_window_index;
   if (!c.smd_detected && !from_onset) {
-    const double t0 = jfd_.state().segments[ki].window_start;
+    const double t0 = c.jfd_onset_time;
     start = s.samples - 1;
     while (start > 0 && start > s.samples - kSmdHistory + 1 && smd.history(start - 1).t >= t0) --start;
   }
@@ -291,7 +314,15 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   // From the onset the crossing is of cusum_drift * epsilon, at the fraction cusum_drift * f.
   if (from_onset) f *= options_.smd.cusum_drift;
   const long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
-  const long first = std::max(oldest, contact + half + 1 + options_.contact.skip_samples);
+  // Candidate instants of the joint search (contact.onset_search_s, onset_search_after_s): the
+  // window starts half a filter window after the latest, so that it holds no pre-contact data
+  // for any of them.
+  const double rate_hz = options_.smd.filter.rate_hz;
+  const long onset_step = std::max(1L, std::lround(options_.contact.onset_step_s * rate_hz));
+  const long before = std::lround(options_.contact.onset_search_s / options_.contact.onset_step_s);
+  const long after = std::lround(options_.contact.onset_search_after_s / options_.contact.onset_step_s);
+  const long latest = contact + after * onset_step;
+  const long first = std::max(oldest, latest + half + 1 + options_.contact.skip_samples);
   const long available = s.samples - first;
   const bool moving = smd.last().valid && smd.last().enabled;
   if (!force && available < needed && (moving || available < options_.contact.min_samples)) return;
@@ -311,15 +342,29 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
     if (!moving) c.located = true;  // no usable motion left: give up (estimate stays invalid)
     return;
   }
-  const SmdHistorySample& h0 = smd.history(contact);
+  // Candidate contact instants: the assumed one first, then the earlier and the later ones
+  // every onset_step_s (docs/sensing.md, The contact instant searched with the disk).
+  std::array<ContactSample, kMaxContactOnsets> onsets;
+  std::array<long, kMaxContactOnsets> onset_index{};
+  size_t n_onsets = 0;
+  for (long j = 0; j <= before + after && n_onsets < onsets.size(); ++j) {
+    const long i = j <= before ? contact - j * onset_step : contact + (j - before) * onset_step;
+    if (i < oldest || i >= s.samples) continue;
+    ContactSample& at = onsets[n_onsets];
+    at = ContactSample{};
+    const SmdHistorySample& h = smd.history(i);
+    at.theta = h.theta;
+    at.delta = h.delta;
+    if (!base_[ki].fill(i, at) && j > 0) continue;  // no measured base pose there
+    onset_index[n_onsets++] = i;
+  }
+  estimate_contact_location_and_instant(length_[ki], intervals_[ki],
+                                        std::span<const ContactSample>(onsets.data(), n_onsets), window_,
+                                        options_.contact, c.estimate);
+  const SmdHistorySample& h0 = smd.history(onset_index[static_cast<size_t>(c.estimate.onset)]);
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;
   c.contact_time = h0.t;
-  ContactSample at;
-  at.theta = h0.theta;
-  at.delta = h0.delta;
-  base_[ki].fill(contact, at);
-  estimate_contact_location(length_[ki], intervals_[ki], at, window_, options_.contact, c.estimate);
   c.located = true;
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
 }

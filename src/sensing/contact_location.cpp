@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tendril/kinematics/constrained.hpp"
 #include "tendril/kinematics/segment.hpp"
@@ -49,6 +50,19 @@ bool ContactLocationOptions::is_valid(std::string* why) const {
   if (min_samples < 3) return fail("contact.min_samples: must be at least 3");
   if (correlated_samples < 1) return fail("contact.correlated_samples: must be at least 1");
   if (refine_steps < 0 || refine_steps > 20) return fail("contact.refine_steps: must be in [0, 20]");
+  if (!(onset_search_s >= 0.0) || !std::isfinite(onset_search_s)) {
+    return fail("contact.onset_search_s: must be >= 0 (0: the assumed contact instant only)");
+  }
+  if (!(onset_step_s > 0.0) || !std::isfinite(onset_step_s)) return fail("contact.onset_step_s: must be positive");
+  if (!(onset_search_after_s >= 0.0) || !std::isfinite(onset_search_after_s)) {
+    return fail("contact.onset_search_after_s: must be >= 0 (0: no instant after the assumed one)");
+  }
+  if (std::lround(onset_search_s / onset_step_s) + std::lround(onset_search_after_s / onset_step_s) >
+      kMaxContactOnsets - 1) {
+    return fail("contact.onset_search_s, onset_search_after_s: at most " + std::to_string(kMaxContactOnsets - 1) +
+                " candidate instants besides the assumed one (onset_step_s apart)");
+  }
+  if (onset_stride < 1) return fail("contact.onset_stride: must be at least 1");
   return true;
 }
 
@@ -359,6 +373,56 @@ void estimate_contact_location(double L, int intervals, double theta_c, double d
   at.theta = theta_c;
   at.delta = delta_c;
   estimate_contact_location(L, intervals, at, window, options, out);
+}
+
+void estimate_contact_location_and_instant(double L, int intervals, std::span<const ContactSample> onsets,
+                                           std::span<const ContactSample> window,
+                                           const ContactLocationOptions& options, ContactEstimate& out) {
+  if (onsets.empty()) {
+    out = ContactEstimate{};
+    return;
+  }
+  const int N = std::clamp(intervals, 1, kMaxContactDisks - 1);
+  if (onsets.size() == 1 || static_cast<int>(window.size()) < options.min_samples || !(L > 0.0)) {
+    estimate_contact_location(L, N, onsets[0], window, options, out);
+    return;
+  }
+  // Stage 1 on every stride-th sample (the filter correlates the residuals over its window, so
+  // they carry little more than these few samples' worth of independent information).
+  std::array<ContactSample, kSmdHistory> coarse;
+  const auto stride = static_cast<size_t>(options.onset_stride);
+  size_t n = 0;
+  for (size_t i = stride / 2; i < window.size() && n < coarse.size(); i += stride) coarse[n++] = window[i];
+  if (n < 3) {  // too short a window to stride: every sample
+    n = std::min(window.size(), coarse.size());
+    std::copy_n(window.begin(), n, coarse.begin());
+  }
+  const std::span<const ContactSample> w(coarse.data(), n);
+  Trig trig;
+  for (size_t i = 0; i < n; ++i) {
+    trig.c[i] = std::cos(w[i].delta);
+    trig.s[i] = std::sin(w[i].delta);
+  }
+  trig.cached = true;
+  const bool automatic = options.frame == ContactFrame::kAuto;
+  const ContactFrame frames[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kElastic};
+  // d0 (the free segment) does not depend on the instant.
+  const double free_mu = cost_at(L, 0.0, onsets[0], frames[0], w, trig).mean_mu;
+  size_t best = 0;
+  double best_mu = std::numeric_limits<double>::infinity();
+  for (size_t o = 0; o < onsets.size() && o < static_cast<size_t>(kMaxContactOnsets); ++o) {
+    double mu_o = free_mu;
+    for (int m = 0; m < (automatic ? 2 : 1); ++m) {
+      for (int j = 1; j <= N; ++j) mu_o = std::min(mu_o, cost_at(L, L * j / N, onsets[o], frames[m], w, trig).mean_mu);
+    }
+    if (mu_o < best_mu) {
+      best_mu = mu_o;
+      best = o;
+    }
+  }
+  estimate_contact_location(L, N, onsets[best], window, options, out);
+  out.onset = static_cast<int>(best);
+  out.onset_mean_smd = best_mu;
 }
 
 void estimate_contact_location(double L, int intervals, const ContactSample& at,

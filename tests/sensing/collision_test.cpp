@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <random>
 
 #include "sensing_test_util.hpp"
 #include "tendril/kinematics/chain.hpp"
+#include "tendril/model/error.hpp"
 #include "tendril/testing/alloc_counter.hpp"
 
 namespace tendril::sensing {
@@ -281,6 +283,52 @@ TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNe
       EXPECT_FALSE(both.segments()[static_cast<size_t>(j)].collision);  // no SMD evidence
     }
   }
+}
+
+TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand) {
+  // A generalised force on theta_2 rising linearly from 0.5 s to 12 mN m at 1.5 s: chi crosses
+  // xi late, so the JFD's Q-window starts well after the force began; with jfd_onset_fraction
+  // the onset is the last sample with chi <= 0.5 xi, closer to 0.5 s.
+  const model::Robot& robot = test::bajo3seg();
+  kinematics::Workspace ws(robot);
+  VecX psi(6);
+  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
+  kinematics::forward_kinematics(robot, ws, psi);
+  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
+  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  const VecX tau_model = VecX::Constant(9, -2.0);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.002);
+  CollisionOptions o;
+  o.combination = DetectorCombination::kJfd;
+  CollisionDetector window_start(robot, o);
+  o.jfd_onset_fraction = 0.5;
+  CollisionDetector onset(robot, o);
+  for (int i = 0; i < 400; ++i) {
+    const double t = i * 0.005;
+    VecX tau_lc = tau_model;
+    for (int a = 0; a < 9; ++a) tau_lc[a] += noise(rng);
+    VecX g = VecX::Zero(6);
+    g[2] = 0.012 * std::clamp((t - 0.5) / 1.0, 0.0, 1.0);
+    tau_lc -= JT_pinv * g;
+    window_start.update_forces(t, J, tau_lc, tau_model);
+    onset.update_forces(t, J, tau_lc, tau_model);
+  }
+  const SegmentCollision& a = window_start.segments()[1];
+  const SegmentCollision& b = onset.segments()[1];
+  ASSERT_TRUE(a.jfd_detected && b.jfd_detected);
+  EXPECT_EQ(a.jfd_time, b.jfd_time);  // the detection itself is unchanged
+  EXPECT_GT(a.jfd_onset_time, 0.58);  // the Q-window opened late (0.605 s)
+  EXPECT_GE(b.jfd_onset_time, 0.45);  // 0.545 s
+  EXPECT_LT(b.jfd_onset_time, 0.57);
+  EXPECT_LT(b.jfd_onset_time, a.jfd_onset_time - 0.04);
+  CollisionOptions bad;
+  bad.jfd_onset_fraction = 1.0;
+  EXPECT_THROW(CollisionDetector(robot, bad), InputError);
+  bad = CollisionOptions{};
+  bad.contact.onset_search_s = 1.0;
+  bad.contact.onset_search_after_s = 1.0;  // 20 candidates 0.1 s apart: more than kMaxContactOnsets
+  EXPECT_THROW(CollisionDetector(robot, bad), InputError);
 }
 
 TEST(CollisionDetector, AProximalDetectionTiedWithADistalOneIsAffectedWhenDistalExplains) {

@@ -226,6 +226,60 @@ TEST(ContactLocation, ElasticModelStartsAtTheContactShapeAndPivotsLikeABeam) {
   }
 }
 
+TEST(ContactLocation, TheContactInstantSearchedWithTheDiskRecoversALateAssumedInstant) {
+  // Elastic world-fixed data of a contact made at tau = 0 on a segment whose base and command
+  // move; the detector assumes the contact 0.4 s late (the held point is then taken off the rod).
+  // Algorithm 5 at the assumed instant misses the disk; the joint search over the disk and
+  // instants every 0.1 s up to 0.8 s before the assumed one picks the true instant, the disk
+  // and sigma.
+  const double L = 0.049, late = 0.4;
+  // The base turns and moves three times as fast as in moving_sample (a proximal segment
+  // yielding under the contact).
+  auto sample = [](double tau) {
+    ContactSample s = moving_sample(0.0);
+    s.w_MB *= 3.0;
+    s.v_MB *= 3.0;
+    s.theta += s.theta_dot * tau;
+    s.delta += s.delta_dot * tau;
+    s.R_MB = math::exp_so3(s.w_MB * tau) * s.R_MB;
+    s.p_MB += s.v_MB * tau;
+    return s;
+  };
+  for (double frac : {2.0 / 7.0, 3.0 / 7.0}) {  // (distal disks are found from the wrong instant too)
+    const std::string what = std::to_string(frac);
+    const double sigma_true = frac * L;
+    const ContactSample truth = sample(0.0);
+    std::vector<ContactSample> window;
+    for (int i = 0; i < 63; ++i) {
+      ContactSample s = sample(late + 0.26 + 0.008 * i);  // after the assumed instant's transient
+      s.r_sensed = contact_model_isa(L, sigma_true, truth, s, ContactFrame::kElastic);
+      window.push_back(s);
+    }
+    std::vector<ContactSample> onsets;
+    for (int j = 0; j <= 8; ++j) onsets.push_back(sample(late - 0.1 * j));
+    ContactLocationOptions o;  // kAuto
+    ContactEstimate at_assumed;
+    estimate_contact_location(L, 7, onsets[0], window, o, at_assumed);
+    ASSERT_TRUE(at_assumed.valid);
+    EXPECT_GT(std::abs(at_assumed.disk - std::lround(frac * 7)), 1) << what << ": " << at_assumed.disk;  // the old rule fails
+    ContactEstimate joint;
+    estimate_contact_location_and_instant(L, 7, onsets, window, o, joint);
+    ASSERT_TRUE(joint.valid);
+    EXPECT_EQ(joint.onset, 4) << what;  // 0.4 s before the assumed instant
+    EXPECT_EQ(joint.frame, ContactFrame::kElastic) << what;
+    EXPECT_EQ(joint.disk, std::lround(frac * 7)) << what;
+    EXPECT_NEAR(joint.sigma, sigma_true, 0.01 * L) << what;
+    EXPECT_LT(joint.mean_smd_min, 1e-6) << what;
+    // One candidate, or the right instant first: the same as Algorithm 5 at that instant.
+    ContactEstimate one, direct;
+    estimate_contact_location_and_instant(L, 7, std::span<const ContactSample>(onsets.data() + 4, 1), window, o, one);
+    estimate_contact_location(L, 7, onsets[4], window, o, direct);
+    EXPECT_EQ(one.disk, direct.disk) << what;
+    EXPECT_EQ(one.sigma, direct.sigma) << what;
+    EXPECT_EQ(one.onset, 0) << what;
+  }
+}
+
 TEST(ContactLocation, TooFewSamplesGiveNoEstimate) {
   std::vector<ContactSample> window(3);
   ContactEstimate e;

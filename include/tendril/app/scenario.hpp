@@ -231,6 +231,14 @@ struct CollisionSpec {
   /// the distal one is explained by it [s]; 0: detection times only (sensing::CollisionOptions).
   double onset_explains_s = 0.0;
   bool locate_from_onset = false;   ///< Algorithm 5's contact instant from the SMD onset
+  /// Algorithm 5 also searches the contact instant up to this long before / after the assumed
+  /// one [s] (sensing::ContactLocationOptions::onset_search_s, onset_search_after_s); 0: the
+  /// assumed instant only.
+  double contact_onset_search_s = 0.0;
+  double contact_onset_search_after_s = 0.0;
+  /// The contact instant of a JFD-first detection from where chi last was at most this fraction
+  /// of xi (sensing::CollisionOptions::jfd_onset_fraction); 0: the JFD window's start.
+  double jfd_onset_fraction = 0.0;
   bool locate = true;               ///< Algorithm 5 on segments in contact
   std::string contact_model = "auto";  ///< Algorithm 5's contact model: auto | base | world | normal
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones

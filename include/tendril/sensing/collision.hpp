@@ -96,6 +96,11 @@ struct CollisionOptions {
   /// rather than from the first sample of IV.17's window (also while another detector fired
   /// first). Off by default: no gain measured on collision-stats (docs/collision-experiments.md).
   bool locate_from_onset = false;
+  /// Algorithm 5's contact instant when the JFD fired first (no SMD window yet): the last
+  /// force sample at which the segment's chi was at most this fraction of xi (where the joint
+  /// force deviation began to rise), rather than the first sample of the JFD's Q-window
+  /// (0: the Q-window's start).
+  double jfd_onset_fraction = 0.0;
   bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
   int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
   bool is_valid(std::string* why) const;
@@ -108,6 +113,9 @@ struct SegmentCollision {
   long smd_window_index = 0;              ///< SMD history sample that opened the window
   long smd_onset_index = 0;               ///< SMD history sample where its CUSUM last left 0
   double onset_time = 0.0;                ///< instant of smd_onset_index [s] (SMD detected)
+  /// Where the JFD's deviation began (JFD detected): the last force sample with
+  /// chi <= jfd_onset_fraction xi, or the Q-window's start when that fraction is 0 [s].
+  double jfd_onset_time = 0.0;
   bool collision = false;                 ///< the combined detector fired
   double time = 0.0;                      ///< when [s]
   SegmentRole role = SegmentRole::kFree;
@@ -167,6 +175,7 @@ class CollisionDetector {
   bool smd_rising(int k) const;
   void update_reaction(double t);
   void after_forces(double t);
+  void track_jfd_onset(double t);
 
   const model::Robot* robot_;
   Options options_;
@@ -180,6 +189,7 @@ class CollisionDetector {
   std::vector<ContactSample> window_;   // capacity kSmdHistory
   std::vector<BasePoseHistory> base_;  // measured base poses for the contact model (kWorld)
   std::vector<SegmentRole> roles_;
+  std::vector<double> jfd_quiet_;  // per segment: last force sample with chi <= jfd_onset_fraction xi [s]
   int dropped_events_ = 0;
   bool whole_arm_ = false;
   Reaction reaction_;

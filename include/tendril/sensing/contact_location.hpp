@@ -73,6 +73,7 @@
 namespace tendril::sensing {
 
 inline constexpr int kMaxContactDisks = 33;  ///< guessed disks d0 ... d32
+inline constexpr int kMaxContactOnsets = 16;  ///< candidate contact instants of the joint search
 
 /// Where the contact point stays fixed (see above).
 enum class ContactFrame {
@@ -98,6 +99,15 @@ struct ContactLocationOptions {
   int correlated_samples = 63;  ///< samples sharing noise (the filter window), for the uncertainty
   ContactFrame frame = ContactFrame::kAuto;  ///< contact model
   int refine_steps = 3;       ///< at most this many parabolic steps of the refinement
+  /// The contact instant searched with the disk (estimate_contact_location_and_instant, used
+  /// by CollisionDetector): candidates every onset_step_s up to onset_search_s before and
+  /// onset_search_after_s after the detector's assumed instant [s]; both 0: the assumed instant
+  /// only (the reference's Algorithm 5, the default: no gain measured on the plant,
+  /// docs/collision-experiments.md).
+  double onset_search_s = 0.0;
+  double onset_search_after_s = 0.0;
+  double onset_step_s = 0.1;  ///< spacing of the candidate instants [s]
+  int onset_stride = 8;       ///< the instant's search uses every onset_stride-th window sample
   bool is_valid(std::string* why) const;
 };
 
@@ -124,6 +134,8 @@ struct ContactEstimate {
   int num_disks = 0;          ///< N + 1
   ContactFrame frame = ContactFrame::kAuto;  ///< the contact model of the table (kAuto resolved)
   int samples = 0;            ///< samples used
+  int onset = 0;              ///< candidate contact instant chosen (index into the candidates; 0: the first)
+  double onset_mean_smd = 0.0;  ///< its smallest mean SMD on the strided window of the instant's search [m]
   std::array<double, kMaxContactDisks> mean_smd{};  ///< mean SMD per guessed disk [m]
 };
 
@@ -160,6 +172,17 @@ class BasePoseHistory {
 void estimate_contact_location(double L, int intervals, const ContactSample& at_contact,
                                std::span<const ContactSample> window,
                                const ContactLocationOptions& options, ContactEstimate& out);
+
+/// Algorithm 5 with the contact instant unknown among `onsets` (candidate contact samples, as
+/// `at_contact` above; onsets[0] the detector's assumed instant). Stage 1: for every candidate,
+/// the discrete search over the disks (both models for kAuto; d0, the free segment, does not
+/// depend on the instant) on every options.onset_stride-th sample of the window; the candidate
+/// with the smallest mean SMD is kept (out.onset). Stage 2: estimate_contact_location at it
+/// (the whole window, the table and the refinement). One candidate: estimate_contact_location.
+/// The window must hold samples after every candidate's filter transient. No allocation.
+void estimate_contact_location_and_instant(double L, int intervals, std::span<const ContactSample> onsets,
+                                           std::span<const ContactSample> window,
+                                           const ContactLocationOptions& options, ContactEstimate& out);
 
 /// The same with the contact at (theta_c, delta_c) and the base at rest at the identity at t_c.
 void estimate_contact_location(double L, int intervals, double theta_c, double delta_c,
