@@ -122,6 +122,8 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::Contact
   }
   bench::report_allocations(state, testing::allocation_count() - before);
   state.counters["window"] = static_cast<double>(window.size());
+  state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;  // the model kept (kAuto)
+  state.counters["disk"] = est.disk;
 }
 // The contact instant searched with the disk (contact.onset_search_s = onset_search_after_s =
 // 0.3 s: seven candidate instants 0.1 s apart around the assumed one, stage 1 on every 8th
