@@ -194,6 +194,13 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   o.overrides = {};
   EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.0);  // off by default
   EXPECT_FALSE(experiments::detector_from_overrides(o).locate_from_onset);
+  EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_s, 0.0);  // the assumed instant only
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd_onset_fraction, 0.0);
+  o.overrides = {"sensing.collision.contact_onset_search_s=0.2", "sensing.collision.contact_onset_search_after_s=0.3",
+                 "sensing.collision.jfd_onset_fraction=0.5"};
+  EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_s, 0.2);
+  EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_after_s, 0.3);
+  EXPECT_EQ(experiments::detector_from_overrides(o).jfd_onset_fraction, 0.5);
   o.overrides = {"sensing.collision.contact_model=world"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kWorld);
   o.overrides = {"sensing.collision.contact_model=base"};
@@ -201,7 +208,8 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1",
                           "sensing.collision.contact_model=pinned", "sensing.collision.jfd.residual_fraction=1.5",
                           "sensing.collision.jfd.model=spring",
-                          "sensing.collision.onset_explains_s=-1", "sensing.collision.locate_from_onset=2"}) {
+                          "sensing.collision.onset_explains_s=-1", "sensing.collision.locate_from_onset=2",
+                          "sensing.collision.contact_onset_search_s=2", "sensing.collision.jfd_onset_fraction=1"}) {
     o.overrides = {bad};
     try {
       experiments::detector_from_overrides(o);
