@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "tendril/kinematics/constrained.hpp"
@@ -167,53 +168,94 @@ struct GuessedContact {
       world_twist(s, cd, sd, p, v, w, R_BG);
     }
   }
+  // The proximal arc through q = R_MB^T (P - p_MB) (kWorld, kNormal, kElastic) in polar form:
+  // delta_p = atan2(-q_y, q_x), beta_p = 2 atan2(rho, q_z), and their rates.
+  struct Proximal {
+    Vec3 q = Vec3::Zero(), q_dot = Vec3::Zero();
+    double c_p = 1.0, s_p = 0.0, beta_p = 0.0, beta_p_dot = 0.0, delta_p_dot = 0.0;
+  };
+  static Proximal proximal(const Vec3& P, const Vec3& P_dot, const ContactSample& s) {
+    Proximal a;
+    const Vec3 d = P - s.p_MB;
+    a.q = s.R_MB.transpose() * d;
+    a.q_dot = s.R_MB.transpose() * (P_dot - s.w_MB.cross(d) - s.v_MB);
+    const Vec3& q = a.q;
+    const Vec3& q_dot = a.q_dot;
+    const double rho2 = q.x() * q.x() + q.y() * q.y();
+    const double rho = std::sqrt(rho2);
+    double rho_dot = 0.0;
+    if (rho > 1e-12) {
+      a.c_p = q.x() / rho;
+      a.s_p = -q.y() / rho;
+      a.delta_p_dot = (q.y() * q_dot.x() - q.x() * q_dot.y()) / rho2;
+      rho_dot = (q.x() * q_dot.x() + q.y() * q_dot.y()) / rho;
+    }
+    a.beta_p = 2.0 * std::atan2(rho, q.z());
+    a.beta_p_dot = 2.0 * (q.z() * rho_dot - rho * q_dot.z()) / (rho2 + q.z() * q.z());
+    return a;
+  }
+  // A window whose samples all carry the same base pose and twist as `s` (bit for bit: a base at
+  // rest, the estimator's test in estimate_contact_location): with the point held in M
+  // (kWorld, kElastic; not kNormal, whose point moves with the command) q and the proximal arc
+  // do not depend on the sample, so they are computed once per guess here, with the same
+  // arithmetic as per sample (the results are identical).
+  void fix_base(const ContactSample& s) {
+    if (free || !world || slides) return;
+    fixed = proximal(P_M, Vec3::Zero(), s);
+    base_fixed = true;
+    if (elastic) return;
+    Mat62 J_C;
+    kinematics::segment_pose_jacobian(sigma, model::kTheta0 - fixed.beta_p, fixed.c_p, fixed.s_p, fixed_X_C, J_C);
+    const Vec2 rate_p(-fixed.beta_p_dot, fixed.delta_p_dot);
+    fixed_v_C = J_C.topRows<3>() * rate_p;
+    fixed_w_C = J_C.bottomRows<3>() * rate_p;
+  }
   // kWorld (contact_location.hpp): the proximal arc through q = R_MB^T (P - p_MB), the
   // remainder from the bend vectors, the two twists composed.
   void world_twist(const ContactSample& s, double c, double sn, Vec3& p, Vec3& v, Vec3& w,
                    Mat3* R_BG) const {
     // The contact point in M and its velocity: fixed (kWorld), or (kNormal) carried with the
     // base as under A2, P_A2 = X_MB p_arc, except along the push direction n.
-    Vec3 P = P_M, P_dot = Vec3::Zero();
-    if (slides) {
-      // The free model's body point at sigma with the measured base: it bends by
-      // theta_sigma = theta_0 - sigma/L (theta_0 - theta) (II.28), d theta_sigma/d theta = sigma/L.
-      Pose X_f;
-      Mat62 J_f;
-      const double frac = sigma / L_tot;
-      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), c, sn, X_f, J_f);
-      const Vec3 arm = s.R_MB * X_f.p;
-      const Vec3 P_f = s.p_MB + arm;
-      const Vec3 v_f = J_f.col(0).head<3>() * (s.theta_dot * frac) + J_f.col(1).head<3>() * s.delta_dot;
-      const Vec3 P_f_dot = s.v_MB + s.w_MB.cross(arm) + s.R_MB * v_f;
-      P = P_f - n_M * n_M.dot(P_f - P_M);
-      P_dot = P_f_dot - n_M * n_M.dot(P_f_dot);
+    Proximal local;
+    if (!base_fixed) {
+      Vec3 P = P_M, P_dot = Vec3::Zero();
+      if (slides) {
+        // The free model's body point at sigma with the measured base: it bends by
+        // theta_sigma = theta_0 - sigma/L (theta_0 - theta) (II.28), d theta_sigma/d theta = sigma/L.
+        Pose X_f;
+        Mat62 J_f;
+        const double frac = sigma / L_tot;
+        kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), c, sn, X_f, J_f);
+        const Vec3 arm = s.R_MB * X_f.p;
+        const Vec3 P_f = s.p_MB + arm;
+        const Vec3 v_f = J_f.col(0).head<3>() * (s.theta_dot * frac) + J_f.col(1).head<3>() * s.delta_dot;
+        const Vec3 P_f_dot = s.v_MB + s.w_MB.cross(arm) + s.R_MB * v_f;
+        P = P_f - n_M * n_M.dot(P_f - P_M);
+        P_dot = P_f_dot - n_M * n_M.dot(P_f_dot);
+      }
+      local = proximal(P, P_dot, s);
     }
-    const Vec3 d = P - s.p_MB;
-    const Vec3 q = s.R_MB.transpose() * d;
-    const Vec3 q_dot = s.R_MB.transpose() * (P_dot - s.w_MB.cross(d) - s.v_MB);
-    // Proximal arc: delta_p = atan2(-q_y, q_x), beta_p = 2 atan2(rho, q_z).
-    const double rho2 = q.x() * q.x() + q.y() * q.y();
-    const double rho = std::sqrt(rho2);
-    double c_p = 1.0, s_p = 0.0, delta_p_dot = 0.0, rho_dot = 0.0;
-    if (rho > 1e-12) {
-      c_p = q.x() / rho;
-      s_p = -q.y() / rho;
-      delta_p_dot = (q.y() * q_dot.x() - q.x() * q_dot.y()) / rho2;
-      rho_dot = (q.x() * q_dot.x() + q.y() * q_dot.y()) / rho;
-    }
-    const double beta_p = 2.0 * std::atan2(rho, q.z());
-    const double beta_p_dot = 2.0 * (q.z() * rho_dot - rho * q_dot.z()) / (rho2 + q.z() * q.z());
+    const Proximal& a = base_fixed ? fixed : local;
+    const double c_p = a.c_p, s_p = a.s_p, beta_p = a.beta_p, beta_p_dot = a.beta_p_dot,
+                 delta_p_dot = a.delta_p_dot;
     if (elastic) {
-      elastic_twist(s, c, sn, q, q_dot, Vec2(beta_p * c_p, beta_p * s_p),
+      elastic_twist(s, c, sn, a.q, a.q_dot, Vec2(beta_p * c_p, beta_p * s_p),
                     beta_p_dot * Vec2(c_p, s_p) + beta_p * delta_p_dot * Vec2(-s_p, c_p), p, v, w, R_BG);
       return;
     }
     Pose X_C;
-    Mat62 J_C;
-    kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
-    const Vec2 rate_p(-beta_p_dot, delta_p_dot);
-    const Vec3 v_C = J_C.topRows<3>() * rate_p;
-    const Vec3 w_C = J_C.bottomRows<3>() * rate_p;
+    Vec3 v_C, w_C;
+    if (base_fixed) {
+      X_C = fixed_X_C;
+      v_C = fixed_v_C;
+      w_C = fixed_w_C;
+    } else {
+      Mat62 J_C;
+      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
+      const Vec2 rate_p(-beta_p_dot, delta_p_dot);
+      v_C = J_C.topRows<3>() * rate_p;
+      w_C = J_C.bottomRows<3>() * rate_p;
+    }
     if (L_rem <= 0.0) {
       if (R_BG != nullptr) *R_BG = X_C.R;
       p = X_C.p;
@@ -314,6 +356,10 @@ struct GuessedContact {
   }
   double sigma, L_tot, L_rem, beta_sigma;
   bool free, world, elastic, slides = false;
+  bool base_fixed = false;  // fix_base: the proximal arc below holds for every sample
+  Proximal fixed;
+  Pose fixed_X_C;           // kWorld with base_fixed: the proximal arc's pose and twist
+  Vec3 fixed_v_C = Vec3::Zero(), fixed_w_C = Vec3::Zero();
   Pose X_BC;
   Vec3 P_M = Vec3::Zero(), n_M = Vec3::Zero();
 };
@@ -324,17 +370,39 @@ struct Cost {
 };
 
 // cos and sin of every window sample's delta, computed once for all guesses (windows longer
-// than the cache compute them per guess).
+// than the cache compute them per guess), and whether every sample carries the first one's
+// base pose and twist (GuessedContact::fix_base).
 constexpr size_t kTrigCache = kSmdHistory;
 struct Trig {
   std::array<double, kTrigCache> c{}, s{};
   bool cached = false;
+  bool same_base = false;
 };
+
+// The same base pose and twist, bit for bit.
+bool same_base(const ContactSample& a, const ContactSample& b) {
+  return std::memcmp(a.R_MB.data(), b.R_MB.data(), 9 * sizeof(double)) == 0 &&
+         std::memcmp(a.p_MB.data(), b.p_MB.data(), 3 * sizeof(double)) == 0 &&
+         std::memcmp(a.v_MB.data(), b.v_MB.data(), 3 * sizeof(double)) == 0 &&
+         std::memcmp(a.w_MB.data(), b.w_MB.data(), 3 * sizeof(double)) == 0;
+}
+
+void fill_trig(std::span<const ContactSample> window, Trig& trig) {
+  trig.same_base = !window.empty();
+  for (size_t i = 1; i < window.size() && trig.same_base; ++i) trig.same_base = same_base(window[i], window[0]);
+  if (window.size() > kTrigCache) return;
+  for (size_t i = 0; i < window.size(); ++i) {
+    trig.c[i] = std::cos(window[i].delta);
+    trig.s[i] = std::sin(window[i].delta);
+  }
+  trig.cached = true;
+}
 
 Cost cost_at(double L, double sigma, const ContactSample& at, ContactFrame frame,
              std::span<const ContactSample> window, const Trig& trig) {
   Cost c;
-  const GuessedContact model(L, sigma, at, frame);
+  GuessedContact model(L, sigma, at, frame);
+  if (trig.same_base) model.fix_base(window[0]);
   for (size_t i = 0; i < window.size(); ++i) {
     const ContactSample& s = window[i];
     const double cd = trig.cached ? trig.c[i] : std::cos(s.delta);
@@ -399,11 +467,7 @@ void estimate_contact_location_and_instant(double L, int intervals, std::span<co
   }
   const std::span<const ContactSample> w(coarse.data(), n);
   Trig trig;
-  for (size_t i = 0; i < n; ++i) {
-    trig.c[i] = std::cos(w[i].delta);
-    trig.s[i] = std::sin(w[i].delta);
-  }
-  trig.cached = true;
+  fill_trig(w, trig);
   const bool automatic = options.frame == ContactFrame::kAuto;
   const ContactFrame frames[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kElastic};
   // d0 (the free segment) does not depend on the instant.
@@ -435,13 +499,7 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
   out.frame = options.frame;
   if (out.samples < options.min_samples || !(L > 0.0)) return;
   Trig trig;
-  if (window.size() <= kTrigCache) {
-    for (size_t i = 0; i < window.size(); ++i) {
-      trig.c[i] = std::cos(window[i].delta);
-      trig.s[i] = std::sin(window[i].delta);
-    }
-    trig.cached = true;
-  }
+  fill_trig(window, trig);
 
   // Algorithm 5: mean SMD per guessed disk, for each candidate model (kAuto: both the base-frame
   // contact A2 and the elastic world-fixed contact; d0, the free segment, is the same in both). The model whose

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include "sensing_test_util.hpp"
@@ -277,6 +279,61 @@ TEST(ContactLocation, TheContactInstantSearchedWithTheDiskRecoversALateAssumedIn
     EXPECT_EQ(one.disk, direct.disk) << what;
     EXPECT_EQ(one.sigma, direct.sigma) << what;
     EXPECT_EQ(one.onset, 0) << what;
+  }
+}
+
+TEST(ContactLocation, TableMatchesThePerSampleModelWithTheBaseAtRestOrMoving) {
+  // The estimator computes the proximal arc once per guess when every sample carries the same
+  // base pose and twist; its table must be the mean |r_j(t) - r_bar(t)| of the model evaluated
+  // sample by sample (contact_model_isa), for a base at rest away from the identity, at the
+  // identity, and (the per-sample path) moving; each model alone and kAuto.
+  const double L = 0.049;
+  for (int base = 0; base < 3; ++base) {
+    ContactSample at = contact_instant();
+    if (base == 1) {
+      at.v_MB = at.w_MB = Vec3::Zero();
+    } else if (base == 2) {
+      at = ContactSample{};
+      at.theta = 1.12;
+      at.delta = 0.38;
+    }
+    std::vector<ContactSample> window;
+    for (int i = 0; i < 40; ++i) {
+      ContactSample s = moving_sample(0.008 * i);
+      if (base > 0) {  // the base of the contact instant, at rest
+        s.R_MB = at.R_MB;
+        s.p_MB = at.p_MB;
+        s.v_MB = s.w_MB = Vec3::Zero();
+      }
+      s.r_sensed = contact_model_isa(L, 0.4 * L, at, s, ContactFrame::kElastic) +
+                   Vec3(1e-5 * std::sin(1.3 * i), 1e-5 * std::cos(0.7 * i), 2e-5 * std::sin(0.3 * i));
+      window.push_back(s);
+    }
+    for (ContactFrame frame :
+         {ContactFrame::kWorld, ContactFrame::kNormal, ContactFrame::kElastic, ContactFrame::kBase, ContactFrame::kAuto}) {
+      const std::string what = std::to_string(base) + " " + contact_frame_name(frame);
+      ContactLocationOptions o;
+      o.frame = frame;
+      ContactEstimate e;
+      estimate_contact_location(L, 7, at, window, o, e);
+      ASSERT_TRUE(e.valid) << what;
+      if (frame != ContactFrame::kAuto) {
+        EXPECT_EQ(e.frame, frame) << what;
+      }
+      for (int j = 0; j <= 7; ++j) {
+        double mu = 0.0;
+        for (const ContactSample& s : window) {
+          mu += (contact_model_isa(L, L * j / 7, at, s, e.frame) - s.r_sensed).norm();
+        }
+        mu /= static_cast<double>(window.size());
+        EXPECT_NEAR(e.mean_smd[static_cast<size_t>(j)], mu, 1e-12 * mu) << what << " disk " << j;
+      }
+      double mu_at = 0.0;  // the mean SMD reported at the refined sigma
+      for (const ContactSample& s : window) {
+        mu_at += (contact_model_isa(L, e.sigma, at, s, e.frame) - s.r_sensed).norm();
+      }
+      EXPECT_NEAR(e.mean_smd_min, mu_at / static_cast<double>(window.size()), 1e-12 * e.mean_smd_min) << what;
+    }
   }
 }
 
