@@ -21,7 +21,7 @@ namespace {
 using namespace tendril;
 
 struct SegmentSamples {
-  std::vector<Pose> X_BG;
+  std::vector<Pose> X_BG, X_MB;  // end disk relative to the base disk; the base disk in M
   std::vector<double> t, theta, delta, theta_dot, delta_dot;
 };
 
@@ -36,6 +36,7 @@ SegmentSamples segment2_samples(const model::Robot& robot) {
   SegmentSamples s;
   for (size_t i = 0; i < run.t.size(); ++i) {
     s.X_BG.push_back(run.base[i][1].inverse() * run.end[i][1]);
+    s.X_MB.push_back(run.base[i][1]);
     s.t.push_back(run.t[i]);
     s.theta.push_back(run.psi[i][2]);
     s.delta.push_back(run.psi[i][3]);
@@ -125,6 +126,54 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::Contact
   state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;  // the model kept (kAuto)
   state.counters["disk"] = est.disk;
 }
+// The same with the measured base pose and twist of segment 2 in every sample and at the contact
+// instant (BasePoseHistory through the SMD's filter, as CollisionDetector fills them): the base
+// moves, so the world-held models evaluate their proximal arc per sample; kAuto.
+void sensing_bajo3seg_contact_estimate_moving_base(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  const sensing::SmdOptions smd_options;
+  sensing::SegmentSmd smd(0.049, smd_options);
+  sensing::BasePoseHistory base(smd_options.filter);
+  std::vector<sensing::ContactSample> window;
+  sensing::ContactSample at;
+  const size_t i_c = static_cast<size_t>(2.5 * 125);
+  long contact_index = -1;
+  for (size_t i = 0; i < s.t.size(); ++i) {
+    const sensing::SmdSample& o = smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
+    const long index = o.valid ? smd.state().samples - 1 : -1;
+    base.update(s.X_MB[i], index);
+    if (index >= 0 && contact_index < 0 && o.t >= s.t[i_c]) {
+      contact_index = index;
+      at.theta = s.theta[i_c];
+      at.delta = s.delta[i_c];
+      base.fill(index, at);
+    }
+    if (o.valid && o.t > 2.55 && window.size() < 63) {
+      const sensing::SmdHistorySample& h = smd.history(index);
+      sensing::ContactSample& w = window.emplace_back();
+      w.theta = h.theta;
+      w.delta = h.delta;
+      w.theta_dot = h.theta_dot;
+      w.delta_dot = h.delta_dot;
+      w.r_sensed = h.r_sensed;
+      base.fill(index, w);
+    }
+  }
+  sensing::ContactLocationOptions opts;
+  sensing::ContactEstimate est;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    sensing::estimate_contact_location(0.049, 7, at, window, opts, est);
+    benchmark::DoNotOptimize(est.sigma);
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+  state.counters["window"] = static_cast<double>(window.size());
+  state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;
+  state.counters["disk"] = est.disk;
+}
+BENCHMARK(sensing_bajo3seg_contact_estimate_moving_base)->Name("sensing.bajo3seg.contact_estimate_moving_base");
+
 // The contact instant searched with the disk (contact.onset_search_s = onset_search_after_s =
 // 0.3 s: seven candidate instants 0.1 s apart around the assumed one, stage 1 on every 8th
 // window sample, then Algorithm 5 and the refinement at the chosen instant); kAuto.
