@@ -337,6 +337,33 @@ TEST(ContactLocation, TableMatchesThePerSampleModelWithTheBaseAtRestOrMoving) {
   }
 }
 
+TEST(ContactLocation, TheFreeSegmentIsTheKinematicsArc) {
+  // d0 (sigma = 0) is the free segment: the pose, twist and ISA point of
+  // kinematics::segment_pose_jacobian, which the models evaluate inline with the same arithmetic
+  // (straight, small-bend series and large bends).
+  const double L = 0.049;
+  for (double theta : {model::kTheta0, model::kTheta0 - 0.03, 1.2, 0.6}) {
+    ContactSample s;
+    s.theta = theta;
+    s.delta = 0.7;
+    s.theta_dot = -0.25;
+    s.delta_dot = 0.4;
+    Pose X, X_k;
+    Vec3 v, w;
+    const Vec3 r = contact_model_isa(L, 0.0, s, s, ContactFrame::kBase, &X, &v, &w);
+    Mat62 J;
+    kinematics::segment_pose_jacobian(L, theta, s.delta, X_k, J);
+    const Vec6 V = J * Vec2(s.theta_dot, s.delta_dot);
+    EXPECT_LT((X.p - X_k.p).norm(), 1e-15) << theta;
+    EXPECT_LT((X.R - X_k.R).norm(), 1e-15) << theta;
+    EXPECT_LT((v - V.head<3>()).norm(), 1e-15) << theta;
+    EXPECT_LT((w - V.tail<3>()).norm(), 1e-15) << theta;
+    if (theta != model::kTheta0) {
+      EXPECT_LT((r - screw_axis(X_k.p, V.head<3>(), V.tail<3>()).r).norm(), 1e-14) << theta;
+    }
+  }
+}
+
 TEST(ContactLocation, TooFewSamplesGiveNoEstimate) {
   std::vector<ContactSample> window(3);
   ContactEstimate e;
