@@ -447,23 +447,56 @@ void fill_trig(std::span<const ContactSample> window, Trig& trig) {
   trig.cached = true;
 }
 
-Cost cost_at(double L, double sigma, const ContactSample& at, ContactFrame frame,
-             std::span<const ContactSample> window, const Trig& trig) {
-  Cost c;
+// The sums of |r - r_bar| and |r - r_bar|^2 over the window samples [0, next) of one guess.
+struct PartialCost {
+  double sum_mu = 0.0, sum_mu2 = 0.0;
+  size_t next = 0;
+};
+
+GuessedContact guessed_contact(double L, double sigma, const ContactSample& at, ContactFrame frame,
+                               std::span<const ContactSample> window, const Trig& trig) {
   GuessedContact model(L, sigma, at, frame);
   if (trig.same_base) model.fix_base(window[0]);
-  for (size_t i = 0; i < window.size(); ++i) {
+  return model;
+}
+
+// Adds the samples from p.next on, in order; stops early (false) once sum_mu exceeds `limit`
+// (its mean then exceeds limit / n whatever the remaining samples add: they are not negative).
+// Resuming from where it stopped gives the sums of one uninterrupted pass, bit for bit.
+bool accumulate(const GuessedContact& model, std::span<const ContactSample> window, const Trig& trig,
+                PartialCost& p, double limit = std::numeric_limits<double>::infinity()) {
+  for (size_t i = p.next; i < window.size(); ++i) {
     const ContactSample& s = window[i];
     const double cd = trig.cached ? trig.c[i] : std::cos(s.delta);
     const double sd = trig.cached ? trig.s[i] : std::sin(s.delta);
     const double e2 = (model.isa(s, cd, sd) - s.r_sensed).squaredNorm();
-    c.mean_mu += std::sqrt(e2);
-    c.mean_mu2 += e2;
+    p.sum_mu += std::sqrt(e2);
+    p.sum_mu2 += e2;
+    if (p.sum_mu > limit) {
+      p.next = i + 1;
+      return false;
+    }
   }
+  p.next = window.size();
+  return true;
+}
+
+Cost mean_cost(const PartialCost& p, std::span<const ContactSample> window) {
   const double n = static_cast<double>(window.size());
-  c.mean_mu /= n;
-  c.mean_mu2 /= n;
-  return c;
+  return Cost{p.sum_mu / n, p.sum_mu2 / n};
+}
+
+// The sum limit below which a guess's mean SMD can still be under `mean` (or equal to it):
+// n mean with a margin over the rounding of the product.
+double sum_limit(double mean, std::span<const ContactSample> window) {
+  return static_cast<double>(window.size()) * mean * (1.0 + 1e-12);
+}
+
+Cost cost_at(double L, double sigma, const ContactSample& at, ContactFrame frame,
+             std::span<const ContactSample> window, const Trig& trig) {
+  PartialCost p;
+  accumulate(guessed_contact(L, sigma, at, frame, window, trig), window, trig, p);
+  return mean_cost(p, window);
 }
 
 }  // namespace
@@ -526,7 +559,15 @@ void estimate_contact_location_and_instant(double L, int intervals, std::span<co
   for (size_t o = 0; o < onsets.size() && o < static_cast<size_t>(kMaxContactOnsets); ++o) {
     double mu_o = free_mu;
     for (int m = 0; m < (automatic ? 2 : 1); ++m) {
-      for (int j = 1; j <= N; ++j) mu_o = std::min(mu_o, cost_at(L, L * j / N, onsets[o], frames[m], w, trig).mean_mu);
+      for (int j = 1; j <= N; ++j) {
+        // Only the smallest mean SMD matters here: a guess stops once it exceeds both the
+        // candidate's best so far and the best candidate's.
+        PartialCost p;
+        const GuessedContact model = guessed_contact(L, L * j / N, onsets[o], frames[m], w, trig);
+        if (accumulate(model, w, trig, p, sum_limit(std::min(mu_o, best_mu), w))) {
+          mu_o = std::min(mu_o, mean_cost(p, w).mean_mu);
+        }
+      }
     }
     if (mu_o < best_mu) {
       best_mu = mu_o;
@@ -560,7 +601,14 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
   for (int m = 0; m < (automatic ? 2 : 1); ++m) {
     const ContactFrame frame = candidates[m];
     std::array<double, kMaxContactDisks> mu{}, mu2{};
-    int b = 0, b2 = 0;
+    // kAuto's second model: a guess whose mean SMD already exceeds both the first model's
+    // minimum and this model's minimum so far can neither be this model's minimum nor make it
+    // win; its pass stops there (stopped[j]) and is resumed only if this model wins, for its
+    // table. The table and the choice are those of complete passes.
+    std::array<PartialCost, kMaxContactDisks> partial{};
+    std::array<bool, kMaxContactDisks> stopped{};
+    const bool bounded = m > 0;
+    int b = 0;
     for (int j = 0; j <= N; ++j) {
       const auto i = static_cast<size_t>(j);
       if (j == 0 && m > 0) {  // the free segment: already evaluated
@@ -568,13 +616,34 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
         mu2[0] = mean_mu2[0];
         continue;
       }
-      const Cost c = cost_at(L, L * j / N, at, frame, window, trig);
+      const GuessedContact model = guessed_contact(L, L * j / N, at, frame, window, trig);
+      const double limit =
+          bounded ? sum_limit(std::min(out.mean_smd[static_cast<size_t>(best)], mu[static_cast<size_t>(b)]), window)
+                  : std::numeric_limits<double>::infinity();
+      if (!accumulate(model, window, trig, partial[i], limit)) {
+        stopped[i] = true;
+        continue;
+      }
+      const Cost c = mean_cost(partial[i], window);
       mu[i] = c.mean_mu;
       mu2[i] = c.mean_mu2;
       if (c.mean_mu < mu[static_cast<size_t>(b)]) b = j;
-      if (c.mean_mu2 < mu2[static_cast<size_t>(b2)]) b2 = j;
     }
     if (m == 0 || mu[static_cast<size_t>(b)] < out.mean_smd[static_cast<size_t>(best)]) {
+      for (int j = 1; j <= N; ++j) {  // complete the stopped passes: the kept model's table
+        const auto i = static_cast<size_t>(j);
+        if (!stopped[i]) continue;
+        accumulate(guessed_contact(L, L * j / N, at, frame, window, trig), window, trig, partial[i]);
+        const Cost c = mean_cost(partial[i], window);
+        mu[i] = c.mean_mu;
+        mu2[i] = c.mean_mu2;
+      }
+      int b2 = 0;  // the first minimum of each table
+      b = 0;
+      for (int j = 1; j <= N; ++j) {
+        if (mu[static_cast<size_t>(j)] < mu[static_cast<size_t>(b)]) b = j;
+        if (mu2[static_cast<size_t>(j)] < mu2[static_cast<size_t>(b2)]) b2 = j;
+      }
       out.mean_smd = mu;
       mean_mu2 = mu2;
       best = b;

@@ -337,6 +337,52 @@ TEST(ContactLocation, TableMatchesThePerSampleModelWithTheBaseAtRestOrMoving) {
   }
 }
 
+TEST(ContactLocation, AutoGivesTheKeptModelsEstimateExactly) {
+  // kAuto searches A2, then the elastic model, whose guesses stop early once they can neither be
+  // its minimum nor make it win (and are completed when it wins): the estimate must be, bit for
+  // bit, the one of the kept model searched alone, whichever model wins, with the base at rest
+  // and moving.
+  const double L = 0.049;
+  for (ContactFrame data : {ContactFrame::kBase, ContactFrame::kElastic}) {
+    for (bool moving : {false, true}) {
+      for (double frac : {0.3, 0.6}) {
+        const std::string what =
+            std::string(contact_frame_name(data)) + (moving ? " moving " : " at rest ") + std::to_string(frac);
+        ContactSample at = contact_instant();
+        if (!moving) {
+          at.v_MB = at.w_MB = Vec3::Zero();
+        }
+        std::vector<ContactSample> window;
+        for (int i = 0; i < 50; ++i) {
+          ContactSample s = moving_sample(0.008 * i);
+          if (!moving) {
+            s.R_MB = at.R_MB;
+            s.p_MB = at.p_MB;
+            s.v_MB = s.w_MB = Vec3::Zero();
+          }
+          s.r_sensed = contact_model_isa(L, frac * L, at, s, data) +
+                       Vec3(2e-5 * std::sin(1.3 * i), 2e-5 * std::cos(0.7 * i), 3e-5 * std::sin(0.3 * i));
+          window.push_back(s);
+        }
+        ContactLocationOptions o;
+        ContactEstimate automatic, alone;
+        estimate_contact_location(L, 7, at, window, o, automatic);
+        ASSERT_TRUE(automatic.valid) << what;
+        EXPECT_EQ(automatic.frame, data) << what;  // both branches of kAuto are exercised
+        o.frame = automatic.frame;
+        estimate_contact_location(L, 7, at, window, o, alone);
+        EXPECT_EQ(automatic.disk, alone.disk) << what;
+        EXPECT_EQ(automatic.sigma, alone.sigma) << what;
+        EXPECT_EQ(automatic.sigma_std, alone.sigma_std) << what;
+        EXPECT_EQ(automatic.mean_smd_min, alone.mean_smd_min) << what;
+        for (int j = 0; j <= 7; ++j) {
+          EXPECT_EQ(automatic.mean_smd[static_cast<size_t>(j)], alone.mean_smd[static_cast<size_t>(j)]) << what << " " << j;
+        }
+      }
+    }
+  }
+}
+
 TEST(ContactLocation, TheFreeSegmentIsTheKinematicsArc) {
   // d0 (sigma = 0) is the free segment: the pose, twist and ISA point of
   // kinematics::segment_pose_jacobian, which the models evaluate inline with the same arithmetic
