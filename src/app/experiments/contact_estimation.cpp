@@ -71,7 +71,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         spec.detector.smd.tracker = tracker_error_model(tracker);
         spec.detector.contact.frame = contact_model;
         const double sigma = L * d / intervals;
-        place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec);
+        place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec, TrialWindow::kWholeMotion);
         const CollisionTrialOutcome o = run_collision_trial(robot, spec);
         const CollisionTrialOutcome::Segment& s = o.segments[static_cast<size_t>(k)];
         ExperimentRow row;
