@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "tendril/kinematics/segment.hpp"
 #include "tendril/model/error.hpp"
@@ -23,6 +26,44 @@ std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+/// Per impact (onset k, before onset k + 1): the first instant in any of `detections` after
+/// the onset, minus the onset; impacts without one are left out.
+std::vector<double> impact_latencies(const std::vector<double>& onsets,
+                                     const std::vector<const std::vector<double>*>& detections) {
+  std::vector<double> lat;
+  for (size_t k = 0; k < onsets.size(); ++k) {
+    const double a = onsets[k];
+    const double b = k + 1 < onsets.size() ? onsets[k + 1] : 1e300;
+    double first = 1e300;
+    for (const std::vector<double>* v : detections) {
+      for (double t : *v) {
+        if (t >= a && t < b) {
+          first = std::min(first, t);
+          break;
+        }
+      }
+    }
+    if (first < 1e300) lat.push_back(first - a);
+  }
+  return lat;
+}
+
+/// `<prefix>.detected_impacts.<nm>` and, from two impacts on, the mean, standard deviation and
+/// spread (max - min) of the latencies as `<prefix>.detect_latency_s.{mean,std,spread}.<nm>`.
+void add_impact_metrics(std::map<std::string, double>& M, const std::string& prefix,
+                        const std::string& nm, const std::vector<double>& lat) {
+  M[prefix + ".detected_impacts." + nm] = static_cast<double>(lat.size());
+  if (lat.size() < 2) return;
+  const auto [lo, hi] = std::minmax_element(lat.begin(), lat.end());
+  double mean = 0.0, var = 0.0;
+  for (double l : lat) mean += l;
+  mean /= static_cast<double>(lat.size());
+  for (double l : lat) var += (l - mean) * (l - mean);
+  M[prefix + ".detect_latency_s.spread." + nm] = *hi - *lo;
+  M[prefix + ".detect_latency_s.std." + nm] = std::sqrt(var / static_cast<double>(lat.size() - 1));
+  M[prefix + ".detect_latency_s.mean." + nm] = mean;
 }
 
 }  // namespace
@@ -374,28 +415,7 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
     }
     // Per impact: the first SMD detection after its onset and before the next one.
     if (smd_on_ && !onsets[i].empty()) {
-      std::vector<double> lat;
-      for (size_t k = 0; k < onsets[i].size(); ++k) {
-        const double a = onsets[i][k];
-        const double b = k + 1 < onsets[i].size() ? onsets[i][k + 1] : 1e300;
-        for (double t : detections_[i]) {
-          if (t >= a && t < b) {
-            lat.push_back(t - a);
-            break;
-          }
-        }
-      }
-      M["smd.detected_impacts." + nm] = static_cast<double>(lat.size());
-      if (lat.size() >= 2) {
-        const auto [lo, hi] = std::minmax_element(lat.begin(), lat.end());
-        double mean = 0.0, var = 0.0;
-        for (double l : lat) mean += l;
-        mean /= static_cast<double>(lat.size());
-        for (double l : lat) var += (l - mean) * (l - mean);
-        M["smd.detect_latency_s.spread." + nm] = *hi - *lo;
-        M["smd.detect_latency_s.std." + nm] = std::sqrt(var / static_cast<double>(lat.size() - 1));
-        M["smd.detect_latency_s.mean." + nm] = mean;
-      }
+      add_impact_metrics(M, "smd", nm, impact_latencies(onsets[i], {&detections_[i]}));
       if (onsets[i].size() > best_impacts) {
         best_impacts = onsets[i].size();
         best_seg = s;
@@ -404,37 +424,13 @@ void CollisionMonitor::metrics(const Recorder& rec, std::map<std::string, double
     // Per impact, the instant the robot notices it: the first detection by any of the run's
     // detectors (SMD, rearmed JFD) on any segment after the onset and before the next one.
     if (!onsets[i].empty()) {
-      std::vector<double> lat;
-      for (size_t k = 0; k < onsets[i].size(); ++k) {
-        const double a = onsets[i][k];
-        const double b = k + 1 < onsets[i].size() ? onsets[i][k + 1] : 1e300;
-        double first = 1e300;
-        for (int j = 0; j < nseg_; ++j) {
-          const auto jj = static_cast<size_t>(j);
-          auto earliest = [&](const std::vector<double>& v) {
-            for (double t : v) {
-              if (t >= a && t < b) {
-                first = std::min(first, t);
-                break;
-              }
-            }
-          };
-          if (smd_on_) earliest(detections_[jj]);
-          if (jfd_on_) earliest(jfd_detections_[jj]);
-        }
-        if (first < 1e300) lat.push_back(first - a);
+      std::vector<const std::vector<double>*> all;
+      for (int j = 0; j < nseg_; ++j) {
+        const auto jj = static_cast<size_t>(j);
+        if (smd_on_) all.push_back(&detections_[jj]);
+        if (jfd_on_) all.push_back(&jfd_detections_[jj]);
       }
-      M["collision.detected_impacts." + nm] = static_cast<double>(lat.size());
-      if (lat.size() >= 2) {
-        const auto [lo, hi] = std::minmax_element(lat.begin(), lat.end());
-        double mean = 0.0, var = 0.0;
-        for (double l : lat) mean += l;
-        mean /= static_cast<double>(lat.size());
-        for (double l : lat) var += (l - mean) * (l - mean);
-        M["collision.detect_latency_s.spread." + nm] = *hi - *lo;
-        M["collision.detect_latency_s.std." + nm] = std::sqrt(var / static_cast<double>(lat.size() - 1));
-        M["collision.detect_latency_s.mean." + nm] = mean;
-      }
+      add_impact_metrics(M, "collision", nm, impact_latencies(onsets[i], all));
       if (!smd_on_ && onsets[i].size() > best_impacts) {
         best_impacts = onsets[i].size();
         best_seg = s;
