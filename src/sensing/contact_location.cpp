@@ -101,55 +101,6 @@ bool BasePoseHistory::fill(long index, ContactSample& s) const {
 
 namespace {
 
-// kinematics::segment_pose_jacobian (II.3, II.11, II.14) with the same arithmetic, in this
-// translation unit so that the per-sample models inline it and drop what they do not read
-// (the end-disk rotation of the remainder arcs, needed only for the tests' X_BG).
-inline void pose_jacobian(double L, double theta, double cd, double sd, Pose& X, Mat62& J) {
-  const double b = model::kTheta0 - theta;
-  const double sb = std::sin(b), cb = std::cos(b);
-  double vers = 1.0 - cb;  // 1 - cos b; 2 sin^2(b/2) for |b| <= 0.05 (no cancellation)
-  if (!(std::abs(b) > 0.05)) {
-    const double h = std::sin(0.5 * b);
-    vers = 2.0 * h * h;
-  }
-  double f0, f1, df0, df1;
-  const double b2 = b * b;
-  if (std::abs(b) < 0.05) {
-    // Taylor series to O(b^10): truncation below 1e-17 relative for |b| < 0.05.
-    f0 = 1.0 - b2 / 6.0 * (1.0 - b2 / 20.0 * (1.0 - b2 / 42.0 * (1.0 - b2 / 72.0)));
-    f1 = b / 2.0 * (1.0 - b2 / 12.0 * (1.0 - b2 / 30.0 * (1.0 - b2 / 56.0 * (1.0 - b2 / 90.0))));
-    df0 = -b / 3.0 * (1.0 - b2 / 10.0 * (1.0 - b2 / 28.0 * (1.0 - b2 / 54.0)));
-    df1 = 0.5 * (1.0 - b2 / 4.0 * (1.0 - b2 / 18.0 * (1.0 - b2 / 40.0 * (1.0 - b2 / 70.0))));
-  } else {
-    f0 = sb / b;
-    f1 = vers / b;
-    df0 = (b * cb - sb) / b2;
-    df1 = (b * sb - vers) / b2;
-  }
-  X.R(0, 0) = 1.0 - vers * cd * cd;
-  X.R(0, 1) = vers * cd * sd;
-  X.R(0, 2) = cd * sb;
-  X.R(1, 0) = vers * cd * sd;
-  X.R(1, 1) = 1.0 - vers * sd * sd;
-  X.R(1, 2) = -sd * sb;
-  X.R(2, 0) = -sb * cd;
-  X.R(2, 1) = sb * sd;
-  X.R(2, 2) = cb;
-  X.p = Vec3(L * f1 * cd, -L * f1 * sd, L * f0);
-  J(0, 0) = -L * df1 * cd;
-  J(1, 0) = L * df1 * sd;
-  J(2, 0) = -L * df0;
-  J(0, 1) = -L * f1 * sd;
-  J(1, 1) = -L * f1 * cd;
-  J(2, 1) = 0.0;
-  J(3, 0) = -sd;
-  J(4, 0) = -cd;
-  J(5, 0) = 0.0;
-  J(3, 1) = cd * sb;
-  J(4, 1) = -sd * sb;
-  J(5, 1) = cb - 1.0;
-}
-
 // The contact model of one guessed sigma with what does not change over the window computed
 // once: A2 (kBase, II.26-II.37): the contact frame and the fixed part's bend; kWorld: the
 // contact point in M.
@@ -197,7 +148,7 @@ struct GuessedContact {
     Pose X;
     Mat62 J;
     if (free) {
-      pose_jacobian(L_rem, s.theta, cd, sd, X, J);
+      kinematics::segment_pose_jacobian(L_rem, s.theta, cd, sd, X, J);
       if (R_BG != nullptr) *R_BG = X.R;
       p = X.p;
       v.noalias() = J.topRows<3>() * Vec2(s.theta_dot, s.delta_dot);
@@ -205,7 +156,7 @@ struct GuessedContact {
     } else if (!world) {
       // The remainder bends by beta_rem = (theta_0 - theta) - beta_sigma (constrained.hpp).
       const double beta_rem = (model::kTheta0 - s.theta) - beta_sigma;
-      pose_jacobian(L_rem, model::kTheta0 - beta_rem, cd, sd, X, J);
+      kinematics::segment_pose_jacobian(L_rem, model::kTheta0 - beta_rem, cd, sd, X, J);
       p.noalias() = X_BC.R * X.p;
       p += X_BC.p;
       if (R_BG != nullptr) *R_BG = X_BC.R * X.R;
@@ -274,7 +225,7 @@ struct GuessedContact {
         Pose X_f;
         Mat62 J_f;
         const double frac = sigma / L_tot;
-        pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), c, sn, X_f, J_f);
+        kinematics::segment_pose_jacobian(sigma, model::kTheta0 - frac * (model::kTheta0 - s.theta), c, sn, X_f, J_f);
         const Vec3 arm = s.R_MB * X_f.p;
         const Vec3 P_f = s.p_MB + arm;
         const Vec3 v_f = J_f.col(0).head<3>() * (s.theta_dot * frac) + J_f.col(1).head<3>() * s.delta_dot;
@@ -300,7 +251,7 @@ struct GuessedContact {
       w_C = fixed_w_C;
     } else {
       Mat62 J_C;
-      pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
+      kinematics::segment_pose_jacobian(sigma, model::kTheta0 - beta_p, c_p, s_p, X_C, J_C);
       const Vec2 rate_p(-beta_p_dot, delta_p_dot);
       v_C = J_C.topRows<3>() * rate_p;
       w_C = J_C.bottomRows<3>() * rate_p;
@@ -385,7 +336,7 @@ struct GuessedContact {
   static void arc(double l, const Vec2& u, const Vec2& u_dot, double c0, double s0, Pose& X, Mat62& J,
                   Vec2& rate) {
     const Bend bend = polar(u, u_dot, c0, s0);
-    pose_jacobian(l, model::kTheta0 - bend.b, bend.c, bend.s, X, J);
+    kinematics::segment_pose_jacobian(l, model::kTheta0 - bend.b, bend.c, bend.s, X, J);
     rate = Vec2(-bend.b_dot, bend.d_dot);
   }
   // A bend vector u = b (cos d, sin d) and its rate in polar form; a straight one keeps the

@@ -385,7 +385,7 @@ TEST(ContactLocation, AutoGivesTheKeptModelsEstimateExactly) {
 
 TEST(ContactLocation, TheFreeSegmentIsTheKinematicsArc) {
   // d0 (sigma = 0) is the free segment: the pose, twist and ISA point of
-  // kinematics::segment_pose_jacobian, which the models evaluate inline with the same arithmetic
+  // kinematics::segment_pose_jacobian, which the models call (inline, from its header)
   // (straight, small-bend series and large bends).
   const double L = 0.049;
   for (double theta : {model::kTheta0, model::kTheta0 - 0.03, 1.2, 0.6}) {
