@@ -99,19 +99,36 @@ void sensing_bajo3seg_jfd_update(benchmark::State& state) {
 }
 BENCHMARK(sensing_bajo3seg_jfd_update)->Name("sensing.bajo3seg.jfd_update");
 
-// Algorithm 5 over d0 ... d7 with the sigma refinement, 0.5 s window at 125 Hz (63 samples).
-void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::ContactFrame frame) {
-  const model::Robot robot = model::builtin_robot("bajo3seg");
-  const SegmentSamples s = segment2_samples(robot);
+// The SMD history of segment 2's run as contact-location samples: the 63 samples (0.5 s at
+// 125 Hz) after t_from, baseline removed.
+std::vector<sensing::ContactSample> smd_window(const SegmentSamples& s, double t_from) {
   sensing::SegmentSmd smd(0.049, sensing::SmdOptions{});
   std::vector<sensing::ContactSample> window;
   for (size_t i = 0; i < s.t.size(); ++i) {
     const sensing::SmdSample& o = smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
-    if (o.valid && o.t > 2.55 && window.size() < 63) {
+    if (o.valid && o.t > t_from && window.size() < 63) {
       const sensing::SmdHistorySample& h = smd.history(smd.state().samples - 1);
       window.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
     }
   }
+  return window;
+}
+
+// Allocations, the window's length, and the model (kAuto: 1 when the elastic model was kept)
+// and disk of the estimate.
+void report_estimate(benchmark::State& state, std::uint64_t allocations,
+                     const std::vector<sensing::ContactSample>& window, const sensing::ContactEstimate& est) {
+  bench::report_allocations(state, allocations);
+  state.counters["window"] = static_cast<double>(window.size());
+  state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;
+  state.counters["disk"] = est.disk;
+}
+
+// Algorithm 5 over d0 ... d7 with the sigma refinement, 0.5 s window at 125 Hz (63 samples).
+void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::ContactFrame frame) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  const std::vector<sensing::ContactSample> window = smd_window(s, 2.55);
   const double theta_c = s.theta[static_cast<size_t>(2.5 * 125)], delta_c = s.delta[static_cast<size_t>(2.5 * 125)];
   sensing::ContactLocationOptions opts;
   opts.frame = frame;
@@ -121,10 +138,7 @@ void sensing_bajo3seg_contact_estimate(benchmark::State& state, sensing::Contact
     sensing::estimate_contact_location(0.049, 7, theta_c, delta_c, window, opts, est);
     benchmark::DoNotOptimize(est.sigma);
   }
-  bench::report_allocations(state, testing::allocation_count() - before);
-  state.counters["window"] = static_cast<double>(window.size());
-  state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;  // the model kept (kAuto)
-  state.counters["disk"] = est.disk;
+  report_estimate(state, testing::allocation_count() - before, window, est);
 }
 // The same with the measured base pose and twist of segment 2 in every sample and at the contact
 // instant (BasePoseHistory through the SMD's filter, as CollisionDetector fills them): the base
@@ -167,10 +181,7 @@ void sensing_bajo3seg_contact_estimate_moving_base(benchmark::State& state) {
     sensing::estimate_contact_location(0.049, 7, at, window, opts, est);
     benchmark::DoNotOptimize(est.sigma);
   }
-  bench::report_allocations(state, testing::allocation_count() - before);
-  state.counters["window"] = static_cast<double>(window.size());
-  state.counters["elastic"] = est.frame == sensing::ContactFrame::kElastic ? 1.0 : 0.0;
-  state.counters["disk"] = est.disk;
+  report_estimate(state, testing::allocation_count() - before, window, est);
 }
 BENCHMARK(sensing_bajo3seg_contact_estimate_moving_base)->Name("sensing.bajo3seg.contact_estimate_moving_base");
 
@@ -180,15 +191,7 @@ BENCHMARK(sensing_bajo3seg_contact_estimate_moving_base)->Name("sensing.bajo3seg
 void sensing_bajo3seg_contact_estimate_instant(benchmark::State& state) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
   const SegmentSamples s = segment2_samples(robot);
-  sensing::SegmentSmd smd(0.049, sensing::SmdOptions{});
-  std::vector<sensing::ContactSample> window;
-  for (size_t i = 0; i < s.t.size(); ++i) {
-    const sensing::SmdSample& o = smd.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i], s.theta_dot[i], s.delta_dot[i]);
-    if (o.valid && o.t > 2.85 && window.size() < 63) {
-      const sensing::SmdHistorySample& h = smd.history(smd.state().samples - 1);
-      window.push_back({h.theta, h.delta, h.theta_dot, h.delta_dot, h.r_sensed});
-    }
-  }
+  const std::vector<sensing::ContactSample> window = smd_window(s, 2.85);
   std::vector<sensing::ContactSample> onsets;
   for (int j = 0; j < 7; ++j) {
     const auto i = static_cast<size_t>(std::lround((2.5 + 0.1 * (j <= 3 ? -j : j - 3)) * 125));

@@ -245,14 +245,24 @@ TEST(CollisionDetector, UpdatesDoNotAllocateThroughDetectionAndLocation) {
 
 // Joint force deviation on synthetic load cells: the model forces plus a contact's
 // generalised force on one segment, mapped to the actuators by (J_joint^T)^+.
+// The robot held at one pose: its joint Jacobian and (J_joint^T)^+.
+struct LoadCellPose {
+  explicit LoadCellPose(const model::Robot& robot) : ws(robot), psi(6) {
+    psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
+    kinematics::forward_kinematics(robot, ws, psi);
+    J = kinematics::joint_jacobian(robot, ws, psi);
+    JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  }
+  kinematics::Workspace ws;
+  VecX psi;
+  MatX J, JT_pinv;
+};
+
 TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNeedsTheSmd) {
   const model::Robot& robot = test::bajo3seg();
-  kinematics::Workspace ws(robot);
-  VecX psi(6);
-  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
-  kinematics::forward_kinematics(robot, ws, psi);
-  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
-  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  const LoadCellPose pose(robot);
+  const MatX& J = pose.J;
+  const MatX& JT_pinv = pose.JT_pinv;
   VecX tau_model = VecX::Constant(9, -2.0);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.002);
@@ -290,12 +300,9 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
   // xi late, so the JFD's Q-window starts well after the force began; with jfd_onset_fraction
   // the onset is the last sample with chi <= 0.5 xi, closer to 0.5 s.
   const model::Robot& robot = test::bajo3seg();
-  kinematics::Workspace ws(robot);
-  VecX psi(6);
-  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
-  kinematics::forward_kinematics(robot, ws, psi);
-  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
-  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  const LoadCellPose pose(robot);
+  const MatX& J = pose.J;
+  const MatX& JT_pinv = pose.JT_pinv;
   const VecX tau_model = VecX::Constant(9, -2.0);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 0.002);
@@ -335,12 +342,9 @@ TEST(CollisionDetector, AProximalDetectionTiedWithADistalOneIsAffectedWhenDistal
   // Segment 2's generalised force from 0.5 s, segment 1's one load-cell sample (5 ms) later:
   // the detections are within order_tie_s (16 ms), distal first.
   const model::Robot& robot = test::bajo3seg();
-  kinematics::Workspace ws(robot);
-  VecX psi(6);
-  psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
-  kinematics::forward_kinematics(robot, ws, psi);
-  const MatX J = kinematics::joint_jacobian(robot, ws, psi);
-  const MatX JT_pinv = J.transpose().completeOrthogonalDecomposition().pseudoInverse();
+  const LoadCellPose pose(robot);
+  const MatX& J = pose.J;
+  const MatX& JT_pinv = pose.JT_pinv;
   const VecX tau_model = VecX::Constant(9, -2.0);
   for (const double explains : {0.6, 0.0}) {
     CollisionOptions o;
