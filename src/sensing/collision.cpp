@@ -9,6 +9,16 @@
 
 namespace tendril::sensing {
 
+namespace {
+
+/// Samples in `seconds` at rate_hz, halves rounded up: 0.5 s at 125 Hz is 63 samples also when
+/// the rate is estimated from a log's time stamps a few ulps below 125 Hz.
+long samples_in(double seconds, double rate_hz) {
+  return static_cast<long>(std::floor(seconds * rate_hz + 0.5 + 1e-9));
+}
+
+}  // namespace
+
 const char* combination_name(DetectorCombination c) {
   switch (c) {
     case DetectorCombination::kSmd: return "smd";
@@ -299,7 +309,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   // of it: the contact sample is start + (1/2 - f)(N - 1), and the first sample free of
   // pre-contact data half a window after it.
   const long N = options_.smd.filter.window, half = (N - 1) / 2;
-  const long needed = std::lround(options_.contact.window_s * options_.smd.filter.rate_hz);
+  const long needed = samples_in(options_.contact.window_s, options_.smd.filter.rate_hz);
   double f = 0.5;
   if (c.smd_detected || from_onset) {
     double step = 0.0;
@@ -318,7 +328,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   // window starts half a filter window after the latest, so that it holds no pre-contact data
   // for any of them.
   const double rate_hz = options_.smd.filter.rate_hz;
-  const long onset_step = std::max(1L, std::lround(options_.contact.onset_step_s * rate_hz));
+  const long onset_step = std::max(1L, samples_in(options_.contact.onset_step_s, rate_hz));
   const long before = std::lround(options_.contact.onset_search_s / options_.contact.onset_step_s);
   const long after = std::lround(options_.contact.onset_search_after_s / options_.contact.onset_step_s);
   const long latest = contact + after * onset_step;
