@@ -79,6 +79,8 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.filter.rate_hz = sc.rates.tracker;
   o.smd.window_q = c.window_q;
   o.smd.zeta = c.zeta;
+  o.smd.zeta_alpha = c.zeta_alpha;
+  o.smd.gate_wait_s = c.gate_wait_s;
   o.smd.threshold = c.threshold == "fixed" ? sensing::ThresholdMode::kFixed
                                            : sensing::ThresholdMode::kAdaptive;
   o.smd.epsilon = c.epsilon;

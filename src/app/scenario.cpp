@@ -134,7 +134,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing", {"collision"}},
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
-        "epsilon_floor", "epsilon_gain", "zeta", "baseline_time", "cusum_drift", "cusum_limit",
+        "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "cusum_drift", "cusum_limit",
         "distal_explains_s", "onset_explains_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
         "jfd_onset_fraction", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
@@ -731,6 +731,11 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("epsilon_gain"))
     o.epsilon_gain = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("zeta")) o.zeta = read_angle(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("zeta_alpha")) {
+    o.zeta_alpha = read_si(c, *x, Sign::kPositive);
+    if (!(o.zeta_alpha > 1.0)) fail(c, *x, "must be > 1 (IV.15) (got " + fmt(o.zeta_alpha) + ")");
+  }
+  if (const auto x = cm.optional("gate_wait_s")) o.gate_wait_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("baseline_time"))
     o.baseline_time = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
@@ -1534,6 +1539,8 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "epsilon_floor", cs.epsilon_floor);
   kn(e, "epsilon_gain", cs.epsilon_gain);
   kn(e, "zeta", cs.zeta);
+  kn(e, "zeta_alpha", cs.zeta_alpha);
+  kn(e, "gate_wait_s", cs.gate_wait_s);
   kn(e, "baseline_time", cs.baseline_time);
   kv(e, "locate", cs.locate);
   kv(e, "contact_model", cs.contact_model);

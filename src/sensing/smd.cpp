@@ -44,6 +44,7 @@ bool SmdOptions::is_valid(std::string* why) const {
   if (!(baseline_gate > 0.0) || !(baseline_gate <= 1.0)) {
     return fail(why, "baseline_gate: must be in (0, 1]");
   }
+  if (!non_negative(gate_wait_s)) return fail(why, "gate_wait_s: must be >= 0 (0: the model's |w| alone)");
   if (!non_negative(baseline_prior_s)) return fail(why, "baseline_prior_s: must be >= 0");
   if (!(cusum_drift > 0.0) || !(cusum_drift < 1.0)) return fail(why, "cusum_drift: must be in (0, 1)");
   if (!non_negative(cusum_limit)) return fail(why, "cusum_limit: must be >= 0 (0: off)");
@@ -124,7 +125,18 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
   if (w_bar.squaredNorm() < 1e-18) w_bar = Vec3(1e-9, 0.0, 0.0);
   const ScrewAxis sensed = screw_axis(rate_.p, rate_.v, w_bar, 0.0);
   out_.omega = model.speed;
-  out_.enabled = model.speed > zeta_;
+  // Gate (IV.15): the model's |w| > zeta; with gate_wait_s it opens once the measured |w| has
+  // passed zeta too, or gate_wait_s after the model's did, and stays open while the model's does.
+  if (!(model.speed > zeta_)) {
+    s.gate_open = false;
+    s.model_on = false;
+  } else if (!s.gate_open) {
+    if (!s.model_on) s.model_on_since = out_.t;
+    s.model_on = true;
+    s.gate_open = rate_.w.squaredNorm() > zeta_ * zeta_ ||
+                  out_.t - s.model_on_since >= options_.gate_wait_s - 1e-9;
+  }
+  out_.enabled = s.gate_open;
   out_.r_model = model.r;
   out_.r_sensed = sensed.r;
   const Vec3 dev = sensed.r - model.r;

@@ -56,6 +56,8 @@ sensing:
     epsilon: 4
     window_q: 10
     zeta: 5.7295779513082321
+    zeta_alpha: 6
+    gate_wait_s: 0.1
     reaction: stop_segments
     rearm_s: 1.5
     jfd: {xi_floor: 0.003, window_q: 8}
@@ -68,6 +70,8 @@ sensing:
   EXPECT_DOUBLE_EQ(c.epsilon, 4e-3);
   EXPECT_EQ(c.window_q, 10);
   EXPECT_NEAR(c.zeta, 0.1, 1e-15);
+  EXPECT_DOUBLE_EQ(c.zeta_alpha, 6.0);
+  EXPECT_DOUBLE_EQ(c.gate_wait_s, 0.1);
   EXPECT_EQ(s.controller.reaction, "stop_segments");
   EXPECT_DOUBLE_EQ(c.rearm_s, 1.5);
   EXPECT_DOUBLE_EQ(c.jfd_xi_floor, 0.003);
@@ -78,6 +82,8 @@ sensing:
   EXPECT_DOUBLE_EQ(t.sensing.collision.epsilon, 4e-3);
   EXPECT_EQ(t.controller.reaction, "stop_segments");
   EXPECT_EQ(t.sensing.collision.jfd_window_q, 8);
+  EXPECT_DOUBLE_EQ(t.sensing.collision.zeta_alpha, 6.0);
+  EXPECT_DOUBLE_EQ(t.sensing.collision.gate_wait_s, 0.1);
 
   auto error_of = [](const std::string& text) {
     try {
@@ -92,6 +98,10 @@ sensing:
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    window_q: 2.5\n").find("whole number"),
             std::string::npos);
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    filter_window: 64\n").find("odd"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    zeta_alpha: 0.5\n").find("must be > 1"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    gate_wait_s: -1\n").find("gate_wait_s"),
             std::string::npos);
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    sigma: 1\n").find("unknown key"),
             std::string::npos);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 
 #include "sensing_test_util.hpp"
@@ -83,6 +84,38 @@ TEST(ScrewMotionDeviation, GateDefaultsToTheIV15BoundOfTheFilter) {
   EXPECT_NEAR(o.zeta_used(), o.zeta_alpha * eps_s * o.filter.rate_hz * o.filter.slope_gain(), 1e-15);
   o.zeta = 0.1;
   EXPECT_EQ(o.zeta_used(), 0.1);
+}
+
+// First window-centre instant the gate is open for segment 0 when the end disk is read
+// `lag` samples late (lag < 0: never moves, the first reading held).
+double first_enabled(const SyntheticRun& run, int lag, double gate_wait_s) {
+  SmdOptions o;
+  o.gate_wait_s = gate_wait_s;
+  SegmentSmd smd(test::bajo3seg().stage(test::bajo3seg().segment_stages()[0]).segment.length, o);
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    const size_t j = lag < 0 ? 0 : (i >= static_cast<size_t>(lag) ? i - static_cast<size_t>(lag) : 0);
+    const SmdSample& s = smd.update(run.t[i], run.base[j][0].inverse() * run.end[j][0], run.psi[i][0],
+                                    run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    if (s.valid && s.enabled) return s.t;
+  }
+  return -1.0;
+}
+
+TEST(ScrewMotionDeviation, TheGateWaitsForTheMeasuredMotionAtMostGateWaitS) {
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  const double dt = 1.0 / 125.0;
+  const double model_only = first_enabled(run, 0, 0.0);  // IV.15: the model's |w| alone
+  ASSERT_GT(model_only, 0.0);
+  // A segment that follows its command: the measured |w| passes zeta with the model's.
+  EXPECT_NEAR(first_enabled(run, 0, 0.25), model_only, 2.0 * dt);
+  // One that lags it by 0.16 s: the gate opens later, when the measured motion has begun.
+  const double lagging = first_enabled(run, 20, 0.25);
+  EXPECT_GT(lagging, model_only + 0.05);
+  EXPECT_LE(lagging, model_only + 0.25 + 0.5 * dt);
+  // One that does not move at all is tested from the first sample after the wait.
+  for (const double wait : {0.1, 0.25}) {
+    EXPECT_NEAR(first_enabled(run, -1, wait), model_only + std::ceil(wait / dt) * dt, 1e-6) << wait;
+  }
 }
 
 TEST(ScrewMotionDeviation, UpdateDoesNotAllocate) {
@@ -193,6 +226,10 @@ TEST(SmdOptions, RejectsBadValuesNamingTheField) {
   o.cusum_limit = -1.0;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("cusum_limit"), std::string::npos);
+  o = SmdOptions{};
+  o.gate_wait_s = std::nan("");
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("gate_wait_s"), std::string::npos);
 }
 
 }  // namespace

@@ -223,9 +223,11 @@ struct CollisionSpec {
   double epsilon_floor = 1.0e-3;    ///< adaptive: epsilon_0 [m]
   double epsilon_gain = 3.5;        ///< adaptive: multiplier of the propagated jitter RMS
   double zeta = 0.0;                ///< gate on the model |w| [rad/s]; 0: the IV.15 bound
+  double zeta_alpha = 8.0;          ///< alpha of the IV.15 bound (> 1), when zeta = 0
+  double gate_wait_s = 0.25;        ///< the SMD's gate waits at most this for the measured |w| > zeta [s]
   double baseline_time = 2.0;       ///< forgetting time of the SMD bias baseline [s]; 0: off
   double cusum_drift = 0.7;         ///< k of the SMD's CUSUM on mu_b / epsilon, in (0, 1)
-  double cusum_limit = 6.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
+  double cusum_limit = 5.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
   double distal_explains_s = 0.6;   ///< a distal detection this soon explains a proximal one [s]
   /// Roles from the deviations' onsets: a proximal deviation that began at most this long before
   /// the distal one is explained by it [s]; 0: detection times only (sensing::CollisionOptions).

@@ -25,7 +25,11 @@
 //     the position error. ThresholdMode::kFixed uses the constant epsilon of the reference.
 // Gate (IV.15): detection runs only while the model's |w| > zeta; zeta = 0 selects the bound
 // alpha * eps_s * f_s * g with eps_s the per-axis angular jitter of the relative pose and g the
-// filter's slope gain (g = sqrt(2) for the reference's two-point difference).
+// filter's slope gain (g = sqrt(2) for the reference's two-point difference), i.e. alpha times
+// the per-axis RMS error of the filtered |w|. alpha = 8, not the reference's "2 or 3": the
+// first-order propagation of the threshold holds while that error is small against |w|; on the
+// plant, with alpha = 3, the sensed ISA at the start of the motion (|w| 5-8 times the error)
+// ran up to 1.7 epsilon for several samples (docs/sensing.md, The gate).
 //
 // CUSUM (cusum_limit > 0; not in the reference). IV.17 needs Q consecutive samples above
 // epsilon: a contact whose deviation hovers about epsilon (a contact near the base disk, slow
@@ -59,7 +63,7 @@ struct SmdOptions {
   PoseRateOptions filter;          ///< differentiator of the relative pose (window, rate)
   int window_q = 12;               ///< Q of IV.17: consecutive samples above epsilon [samples]
   double zeta = 0.0;               ///< gate on the model's |w| [rad/s]; 0: IV.15 bound
-  double zeta_alpha = 3.0;         ///< alpha of IV.15 (> 1)
+  double zeta_alpha = 8.0;         ///< alpha of IV.15 (> 1): gate at alpha x the |w| error RMS
   ThresholdMode threshold = ThresholdMode::kAdaptive;
   double epsilon = 3.0e-3;         ///< fixed epsilon_k [m] (kFixed)
   double epsilon_floor = 1.0e-3;   ///< epsilon_0 [m] (kAdaptive): model error, residual bias
@@ -72,8 +76,14 @@ struct SmdOptions {
   /// ramp that stayed below epsilon do not leave part of the step in b through the hold and
   /// the rearm. Free motion without a detection is unchanged. false: b keeps them.
   bool baseline_rollback = true;
+  /// Once the model's |w| passes zeta the gate also waits, at most this long, for the measured
+  /// |w| to pass it, and then stays open while the model's |w| > zeta (a contact that slows the
+  /// segment is still tested): where the plant lags the command (the start of the motion, a
+  /// reversal) the sensed ISA of a barely moving segment is not tested; a segment that does not
+  /// follow its command at all is, after the wait [s]. 0: the model's |w| alone (IV.15).
+  double gate_wait_s = 0.25;
   double cusum_drift = 0.7;        ///< k of the CUSUM on mu_b / epsilon (< 1)
-  double cusum_limit = 6.0;        ///< h of the CUSUM [samples x ratio]; 0: off (IV.17 only)
+  double cusum_limit = 5.0;        ///< h of the CUSUM [samples x ratio]; 0: off (IV.17 only)
   TrackerErrorModel tracker;
 
   bool is_valid(std::string* why) const;
@@ -100,7 +110,7 @@ struct SmdHistorySample {
 struct SmdSample {
   bool valid = false;        ///< the filter window is full
   double t = 0.0;            ///< instant the values belong to (current time - lag) [s]
-  bool enabled = false;      ///< model |w| > zeta (IV.15)
+  bool enabled = false;      ///< the gate is open: model |w| > zeta (IV.15; SmdOptions::gate_wait_s)
   double omega = 0.0;        ///< model |w| [rad/s]
   double mu = 0.0;           ///< IV.14: |r(0) - r_bar| [m]
   double mu_b = 0.0;         ///< the same with the baseline removed [m]
@@ -124,6 +134,9 @@ struct SmdState {
   double detect_time = 0.0;         ///< instant of detection: current time, lag included [s]
   double detect_sample_time = 0.0;  ///< instant of the sample that completed IV.17 [s]
   long samples = 0;                 ///< history samples written (monotonic)
+  bool gate_open = false;           ///< the gate (IV.15 with SmdOptions::gate_wait_s)
+  bool model_on = false;            ///< the model's |w| > zeta at the last sample
+  double model_on_since = 0.0;      ///< window-centre instant it last passed zeta [s]
   double cusum = 0.0;               ///< S of the CUSUM
   long cusum_start_index = 0;       ///< history sample where S last left 0
   Vec3 baseline_onset = Vec3::Zero();  ///< b when S last left 0 (baseline_rollback)
