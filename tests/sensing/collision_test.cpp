@@ -245,9 +245,10 @@ TEST(CollisionDetector, UpdatesDoNotAllocateThroughDetectionAndLocation) {
 
 // Joint force deviation on synthetic load cells: the model forces plus a contact's
 // generalised force on one segment, mapped to the actuators by (J_joint^T)^+.
-// The robot held at one pose: its joint Jacobian and (J_joint^T)^+.
+// A held pose of bajo3seg with its joint Jacobian, (J_joint^T)^+ and a constant model pull of
+// 2 N per actuator: the load cells read tau_model - (J_joint^T)^+ g under a generalised force g.
 struct LoadCellPose {
-  explicit LoadCellPose(const model::Robot& robot) : ws(robot), psi(6) {
+  explicit LoadCellPose(const model::Robot& robot) : ws(robot), psi(6), tau_model(VecX::Constant(9, -2.0)) {
     psi << 1.2, 0.1, 1.1, -0.3, 1.0, 0.7;
     kinematics::forward_kinematics(robot, ws, psi);
     J = kinematics::joint_jacobian(robot, ws, psi);
@@ -256,14 +257,12 @@ struct LoadCellPose {
   kinematics::Workspace ws;
   VecX psi;
   MatX J, JT_pinv;
+  VecX tau_model;
 };
 
 TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNeedsTheSmd) {
   const model::Robot& robot = test::bajo3seg();
   const LoadCellPose pose(robot);
-  const MatX& J = pose.J;
-  const MatX& JT_pinv = pose.JT_pinv;
-  VecX tau_model = VecX::Constant(9, -2.0);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> noise(0.0, 0.002);
   for (int k = 0; k < 3; ++k) {
@@ -276,11 +275,11 @@ TEST(JointForceDeviation, DetectsAGeneralisedForceOnTheRightSegmentAndBothModeNe
     g[2 * k] = 0.03;  // [N m] on theta_k
     for (int i = 0; i < 200; ++i) {
       const double t = i * 0.005;
-      VecX tau_lc = tau_model;
+      VecX tau_lc = pose.tau_model;
       for (int a = 0; a < 9; ++a) tau_lc[a] += noise(rng);
-      if (t >= 0.5) tau_lc -= JT_pinv * g;
-      jfd_only.update_forces(t, J, tau_lc, tau_model);
-      both.update_forces(t, J, tau_lc, tau_model);
+      if (t >= 0.5) tau_lc -= pose.JT_pinv * g;
+      jfd_only.update_forces(t, pose.J, tau_lc, pose.tau_model);
+      both.update_forces(t, pose.J, tau_lc, pose.tau_model);
     }
     for (int j = 0; j < 3; ++j) {
       const SegmentCollision& s = jfd_only.segments()[static_cast<size_t>(j)];
@@ -301,9 +300,6 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
   // the onset is the last sample with chi <= 0.5 xi, closer to 0.5 s.
   const model::Robot& robot = test::bajo3seg();
   const LoadCellPose pose(robot);
-  const MatX& J = pose.J;
-  const MatX& JT_pinv = pose.JT_pinv;
-  const VecX tau_model = VecX::Constant(9, -2.0);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 0.002);
   CollisionOptions o;
@@ -313,13 +309,13 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
   CollisionDetector onset(robot, o);
   for (int i = 0; i < 400; ++i) {
     const double t = i * 0.005;
-    VecX tau_lc = tau_model;
+    VecX tau_lc = pose.tau_model;
     for (int a = 0; a < 9; ++a) tau_lc[a] += noise(rng);
     VecX g = VecX::Zero(6);
     g[2] = 0.012 * std::clamp((t - 0.5) / 1.0, 0.0, 1.0);
-    tau_lc -= JT_pinv * g;
-    window_start.update_forces(t, J, tau_lc, tau_model);
-    onset.update_forces(t, J, tau_lc, tau_model);
+    tau_lc -= pose.JT_pinv * g;
+    window_start.update_forces(t, pose.J, tau_lc, pose.tau_model);
+    onset.update_forces(t, pose.J, tau_lc, pose.tau_model);
   }
   const SegmentCollision& a = window_start.segments()[1];
   const SegmentCollision& b = onset.segments()[1];
@@ -343,9 +339,6 @@ TEST(CollisionDetector, AProximalDetectionTiedWithADistalOneIsAffectedWhenDistal
   // the detections are within order_tie_s (16 ms), distal first.
   const model::Robot& robot = test::bajo3seg();
   const LoadCellPose pose(robot);
-  const MatX& J = pose.J;
-  const MatX& JT_pinv = pose.JT_pinv;
-  const VecX tau_model = VecX::Constant(9, -2.0);
   for (const double explains : {0.6, 0.0}) {
     CollisionOptions o;
     o.combination = DetectorCombination::kJfd;
@@ -356,8 +349,8 @@ TEST(CollisionDetector, AProximalDetectionTiedWithADistalOneIsAffectedWhenDistal
       VecX g = VecX::Zero(6);
       if (t >= 0.5) g[2] = 0.03;
       if (t >= 0.505) g[0] = 0.03;
-      const VecX tau_lc = tau_model - JT_pinv * g;
-      det.update_forces(t, J, tau_lc, tau_model);
+      const VecX tau_lc = pose.tau_model - pose.JT_pinv * g;
+      det.update_forces(t, pose.J, tau_lc, pose.tau_model);
     }
     const SegmentCollision& s1 = det.segments()[0];
     const SegmentCollision& s2 = det.segments()[1];
