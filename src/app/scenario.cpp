@@ -1240,6 +1240,12 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
     if (s.controller.hybrid.source == "tip_sensor" && !s.plant.tip_force_sensor) {
       fail(c, *x, "hybrid.source.type tip_sensor needs plant.tip_force_sensor: true");
     }
+    if (s.controller.reaction != "none") {
+      // The hybrid controller presses the surface on purpose and owns its commands (engage,
+      // retract, hold); a collision reaction that silently did nothing would be a surprise.
+      fail(c, *x, "type hybrid does not apply a collision reaction ('" + s.controller.reaction +
+                      "'): use reaction: none (the collision detector still runs and reports)");
+    }
   }
   if (s.controller.type == "teleop" && s.master.type == "none") {
     const auto x = top.optional("controller");
