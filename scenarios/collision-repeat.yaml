@@ -6,7 +6,9 @@
 # back. rearm_s re-arms the SMD and the JFD 1.2 s after each of their detections, during the next
 # leg towards the sphere. smd.detect_latency_s.spread is max - min of (detection - plant contact)
 # over the ten impacts for segment 2's SMD; collision.detect_latency_s.spread the same for the
-# instant the robot notices each impact (the first SMD or JFD detection on any segment).
+# instant the robot notices each impact (the first SMD or JFD detection on any segment). The
+# reference's 0.07 s holds for the latter on seeds 1-10; for the SMD alone on 6 of them (seed 1,
+# this scenario's: 0.072 s, one tracker sample over; docs/collision-experiments.md).
 name: collision-repeat
 description: "Segment 2 strikes a rigid sphere ten times (back-and-forth along the Ch. IV path); spread of the SMD detection instants"
 robot: bajo3seg

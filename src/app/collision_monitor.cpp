@@ -87,6 +87,7 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.epsilon_floor = c.epsilon_floor;
   o.smd.epsilon_gain = c.epsilon_gain;
   o.smd.baseline_time = c.baseline_time;
+  o.smd.baseline_cusum_weight = c.baseline_cusum_weight;
   o.smd.cusum_drift = c.cusum_drift;
   o.smd.cusum_limit = c.cusum_limit;
   o.distal_explains_s = c.distal_explains_s;

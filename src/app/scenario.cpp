@@ -134,7 +134,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing", {"collision"}},
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
-        "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "cusum_drift", "cusum_limit",
+        "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "baseline_cusum_weight", "cusum_drift", "cusum_limit",
         "distal_explains_s", "onset_explains_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
         "jfd_onset_fraction", "locate", "contact_model", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
@@ -738,6 +738,13 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("gate_wait_s")) o.gate_wait_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("baseline_time"))
     o.baseline_time = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("baseline_cusum_weight")) {
+    o.baseline_cusum_weight = read_si(c, *x, Sign::kNonNegative);
+    if (!(o.baseline_cusum_weight <= 1.0)) {
+      fail(c, *x, "must be in [0, 1] (a fraction of the baseline's weight; got " +
+                      fmt(o.baseline_cusum_weight) + ")");
+    }
+  }
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
   if (const auto x = cm.optional("contact_model"))
     o.contact_model = read_choice(c, *x, "contact model", {"auto", "base", "world", "normal"});
@@ -1548,6 +1555,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "zeta_alpha", cs.zeta_alpha);
   kn(e, "gate_wait_s", cs.gate_wait_s);
   kn(e, "baseline_time", cs.baseline_time);
+  kn(e, "baseline_cusum_weight", cs.baseline_cusum_weight);
   kv(e, "locate", cs.locate);
   kv(e, "contact_model", cs.contact_model);
   kv(e, "stop_affected", cs.stop_affected);

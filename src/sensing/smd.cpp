@@ -46,6 +46,9 @@ bool SmdOptions::is_valid(std::string* why) const {
   }
   if (!non_negative(gate_wait_s)) return fail(why, "gate_wait_s: must be >= 0 (0: the model's |w| alone)");
   if (!non_negative(baseline_prior_s)) return fail(why, "baseline_prior_s: must be >= 0");
+  if (!(baseline_cusum_weight >= 0.0) || !(baseline_cusum_weight <= 1.0)) {
+    return fail(why, "baseline_cusum_weight: must be in [0, 1]");
+  }
   if (!(cusum_drift > 0.0) || !(cusum_drift < 1.0)) return fail(why, "cusum_drift: must be in (0, 1)");
   if (!non_negative(cusum_limit)) return fail(why, "cusum_limit: must be >= 0 (0: off)");
   return true;
@@ -178,15 +181,18 @@ const SmdSample& SegmentSmd::update(double t, const Pose& X_BG, double theta, do
   } else {
     s.counter = 0;
     s.window_open = false;
-    if (out_.enabled && use_baseline && !s.detected) {
+    // While S > 0 the samples weigh baseline_cusum_weight of their |w|^2 (0: b holds).
+    const double weight_scale = s.cusum > 0.0 ? options_.baseline_cusum_weight : 1.0;
+    if (out_.enabled && use_baseline && !s.detected && weight_scale > 0.0) {
       // An |w|^2-weighted, exponentially forgetting mean of r_bar - r, started from a prior
       // b = 0 worth baseline_prior_s of samples at |w| = 0.1 rad/s (slow, noisy samples weigh
       // little), with each innovation clipped to baseline_gate * epsilon: a contact's step
-      // can move b by at most Q * gain * gate * epsilon before it is detected.
+      // can move b by at most Q * gain * gate * epsilon before it is detected; a slow one,
+      // which keeps mu_b under epsilon but S > 0, at baseline_cusum_weight of that rate.
       const double rate = options_.filter.rate_hz;
       const double forget = std::exp(-1.0 / (options_.baseline_time * rate));
       if (s.baseline_weight == 0.0) s.baseline_weight = 0.01 * options_.baseline_prior_s * rate;
-      const double weight = w.squaredNorm();
+      const double weight = weight_scale * w.squaredNorm();
       s.baseline_weight = forget * s.baseline_weight + weight;
       Vec3 innovation = dev - s.baseline;
       const double cap = options_.baseline_gate * out_.epsilon;

@@ -58,6 +58,7 @@ sensing:
     zeta: 5.7295779513082321
     zeta_alpha: 6
     gate_wait_s: 0.1
+    baseline_cusum_weight: 0.5
     reaction: stop_segments
     rearm_s: 1.5
     jfd: {xi_floor: 0.003, window_q: 8}
@@ -72,6 +73,7 @@ sensing:
   EXPECT_NEAR(c.zeta, 0.1, 1e-15);
   EXPECT_DOUBLE_EQ(c.zeta_alpha, 6.0);
   EXPECT_DOUBLE_EQ(c.gate_wait_s, 0.1);
+  EXPECT_DOUBLE_EQ(c.baseline_cusum_weight, 0.5);
   EXPECT_EQ(s.controller.reaction, "stop_segments");
   EXPECT_DOUBLE_EQ(c.rearm_s, 1.5);
   EXPECT_DOUBLE_EQ(c.jfd_xi_floor, 0.003);
@@ -84,6 +86,7 @@ sensing:
   EXPECT_EQ(t.sensing.collision.jfd_window_q, 8);
   EXPECT_DOUBLE_EQ(t.sensing.collision.zeta_alpha, 6.0);
   EXPECT_DOUBLE_EQ(t.sensing.collision.gate_wait_s, 0.1);
+  EXPECT_DOUBLE_EQ(t.sensing.collision.baseline_cusum_weight, 0.5);
 
   auto error_of = [](const std::string& text) {
     try {
@@ -102,6 +105,8 @@ sensing:
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    zeta_alpha: 0.5\n").find("must be > 1"),
             std::string::npos);
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    gate_wait_s: -1\n").find("gate_wait_s"),
+            std::string::npos);
+  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    baseline_cusum_weight: 1.5\n").find("[0, 1]"),
             std::string::npos);
   EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    sigma: 1\n").find("unknown key"),
             std::string::npos);

@@ -205,6 +205,67 @@ TEST(ScrewMotionDeviation, DetectionRollsTheBaselineBackToTheDeviationsOnset) {
   EXPECT_TRUE(on.state().detected);
 }
 
+// A contact that shifts the sensed ISA of segment 0 by d_mm along the base frame's z from
+// sample 300 on, without a jump of the pose: from there the measured motion is the free one
+// about an axis moved by d (X0 (D M D^-1), M the free motion since X0), as a contact moves the
+// ISA where the constrained Jacobian takes over. The first sample an SMD with the given
+// baseline_cusum_weight detects it (-1: never), and whether b held while S > 0.
+struct IsaStep {
+  long detected_at = -1;
+  bool b_held_while_rising = true;
+};
+
+IsaStep isa_step(const SyntheticRun& run, double weight, double d_mm) {
+  SmdOptions o;
+  o.baseline_cusum_weight = weight;
+  SegmentSmd smd(0.05, o);
+  const size_t i0 = 300;
+  const Pose X0 = run.base[i0][0].inverse() * run.end[i0][0];
+  Pose D;
+  D.p = Vec3(0.0, 0.0, d_mm * 1e-3);
+  IsaStep out;
+  Vec3 b_onset = Vec3::Zero();
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    Pose X = run.base[i][0].inverse() * run.end[i][0];
+    if (i > i0) X = X0 * (D * (X0.inverse() * X) * D.inverse());
+    const double S_before = smd.state().cusum;
+    if (S_before == 0.0) b_onset = smd.state().baseline;
+    const SmdSample& s = smd.update(run.t[i], X, run.psi[i][0], run.psi[i][1], run.psi_dot[i][0], run.psi_dot[i][1]);
+    if (s.detected_now) {
+      out.detected_at = static_cast<long>(i);
+      break;
+    }
+    if (S_before > 0.0 && s.cusum > 0.0 && (smd.state().baseline - b_onset).norm() > 0.0) {
+      out.b_held_while_rising = false;
+    }
+  }
+  return out;
+}
+
+TEST(ScrewMotionDeviation, ADeviationUnderEpsilonIsNotAbsorbedWhileTheCusumRises) {
+  // A 7.5 mm shift of the ISA rises through the filter's ramp to 1.2-1.3 epsilon; b, adapting on
+  // every sample below epsilon, takes in enough of it on the way that the CUSUM never reaches
+  // its limit and IV.17's window never lasts Q samples (the plant's slowly loaded segment-1
+  // contacts of the dual trials, docs/collision-experiments.md). With baseline_cusum_weight
+  // < 1 the samples that keep S > 0 adapt b less, and S adds them up.
+  const SyntheticRun run = test::chapter4_run({}, nullptr);
+  const IsaStep absorbed = isa_step(run, 1.0, 7.5);
+  const IsaStep reduced = isa_step(run, SmdOptions{}.baseline_cusum_weight, 7.5);
+  const IsaStep frozen = isa_step(run, 0.0, 7.5);
+  EXPECT_EQ(absorbed.detected_at, -1);
+  EXPECT_GT(reduced.detected_at, 300);
+  EXPECT_LT(reduced.detected_at, 300 + 125);  // within a second
+  EXPECT_GT(frozen.detected_at, 300);
+  EXPECT_LE(frozen.detected_at, reduced.detected_at);
+  EXPECT_TRUE(frozen.b_held_while_rising);    // weight 0: b holds while S > 0
+  EXPECT_FALSE(reduced.b_held_while_rising);  // a reduced weight still adapts it
+  EXPECT_FALSE(absorbed.b_held_while_rising);
+  // A larger shift is found by either rule within a sample or two.
+  const IsaStep large = isa_step(run, 1.0, 12.0), large_reduced = isa_step(run, 0.35, 12.0);
+  ASSERT_GT(large.detected_at, 300);
+  EXPECT_LE(std::abs(large.detected_at - large_reduced.detected_at), 2);
+}
+
 TEST(SmdOptions, RejectsBadValuesNamingTheField) {
   std::string why;
   SmdOptions o;
@@ -230,6 +291,12 @@ TEST(SmdOptions, RejectsBadValuesNamingTheField) {
   o.gate_wait_s = std::nan("");
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("gate_wait_s"), std::string::npos);
+  for (const double w : {-0.1, 1.5, std::nan("")}) {
+    o = SmdOptions{};
+    o.baseline_cusum_weight = w;
+    EXPECT_FALSE(o.is_valid(&why)) << w;
+    EXPECT_NE(why.find("baseline_cusum_weight"), std::string::npos) << w;
+  }
 }
 
 }  // namespace

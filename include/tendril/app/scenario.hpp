@@ -226,6 +226,7 @@ struct CollisionSpec {
   double zeta_alpha = 8.0;          ///< alpha of the IV.15 bound (> 1), when zeta = 0
   double gate_wait_s = 0.25;        ///< the SMD's gate waits at most this for the measured |w| > zeta [s]
   double baseline_time = 2.0;       ///< forgetting time of the SMD bias baseline [s]; 0: off
+  double baseline_cusum_weight = 0.35;  ///< the baseline's weight while the CUSUM is positive, in [0, 1]
   double cusum_drift = 0.7;         ///< k of the SMD's CUSUM on mu_b / epsilon, in (0, 1)
   double cusum_limit = 5.0;         ///< h of the SMD's CUSUM; 0: IV.17 alone
   double distal_explains_s = 0.6;   ///< a distal detection this soon explains a proximal one [s]

@@ -14,7 +14,9 @@
 //     forgetting mean of r_bar - r weighted by |w|^2 while no deviation is flagged, and the
 //     detector tests mu_b = |r_bar - r - b|. A contact shifts the ISA abruptly (the
 //     constrained Jacobian differs from the free one at the instant of contact) and is caught
-//     before b can follow. baseline_time = 0 gives the reference's mu.
+//     before b can follow. baseline_time = 0 gives the reference's mu. While the CUSUM below
+//     holds evidence of a deviation (S > 0) b learns at baseline_cusum_weight of its weight:
+//     a contact loaded slowly enough to stay under epsilon is not absorbed before S adds it up.
 //  2. Adaptive threshold. epsilon(t) = epsilon_floor + epsilon_gain * s_r(t), where s_r is the
 //     RMS error of r_bar that the tracker jitter produces through the filter and through the
 //     first-order sensitivity of IV.6 at the model's current twist:
@@ -71,6 +73,10 @@ struct SmdOptions {
   double baseline_time = 2.0;      ///< forgetting time of the bias baseline [s]; 0: off
   double baseline_gate = 0.5;      ///< innovations of the baseline clipped to gate * epsilon
   double baseline_prior_s = 0.25;  ///< weight of the prior b = 0: samples at 0.1 rad/s [s]
+  /// Fraction of its weight with which a sample adapts b while the CUSUM is positive (S > 0:
+  /// the recent samples ran above cusum_drift * epsilon on balance), in [0, 1]; 1: every sample
+  /// below epsilon adapts b alike (the rule before 2026-12-13), 0: b is frozen while S > 0.
+  double baseline_cusum_weight = 0.35;
   /// On a detection b returns to its value where the detected deviation began (the CUSUM's
   /// last zero crossing, before that sample adapted b): the samples of the contact's rising
   /// ramp that stayed below epsilon do not leave part of the step in b through the hold and
