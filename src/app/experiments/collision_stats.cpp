@@ -3,6 +3,7 @@
 // obstacle placement (detection rate, latency, contact location) and proximal-first dual
 // contacts (discrimination by detection order).
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -20,6 +21,25 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Detections within this time of the contact: the post-contact span of the around-contact window.
 constexpr double kSoonS = 1.2;
 constexpr double kGram = 9.80665e-3;  ///< one gram-force [N]
+
+/// Bins of the contacts' largest normal force [g] for the detection rate by force (how hard a
+/// contact must press to be found: the detectors' sensitivity, next to the overall rates).
+struct ForceBin {
+  double lo, hi;
+  const char* tag;
+};
+constexpr std::array<ForceBin, 6> kForceBins{{{0.0, 3.0, "lt3g"},
+                                               {3.0, 10.0, "3to10g"},
+                                               {10.0, 30.0, "10to30g"},
+                                               {30.0, 100.0, "30to100g"},
+                                               {100.0, 300.0, "100to300g"},
+                                               {300.0, std::numeric_limits<double>::infinity(), "ge300g"}}};
+
+size_t force_bin(double grams) {
+  size_t b = 0;
+  while (b + 1 < kForceBins.size() && grams >= kForceBins[b].hi) ++b;
+  return b;
+}
 
 const char* role_name(sensing::SegmentRole r) {
   switch (r) {
@@ -125,11 +145,21 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
 
   // Single contacts on each segment.
   std::vector<double> latencies, latencies_any;
+  ReportPlot by_force;
+  by_force.id = "detection-by-force";
+  by_force.title = "Detection rate of single contacts by their largest contact force";
+  by_force.y_label = "detection rate";
+  by_force.x_label = "log10 force [g], bins 0-3, 3-10, 10-30, 30-100, 100-300, >300 g";
+  for (const ForceBin& b : kForceBins) {
+    const double hi = std::isfinite(b.hi) ? b.hi : 1000.0;
+    by_force.time.push_back(std::log10(b.lo > 0.0 ? std::sqrt(b.lo * hi) : 1.0));
+  }
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
     std::vector<double> sigma_err, found_force, missed_force;
+    std::array<int, kForceBins.size()> bin_trials{}, bin_detected{};
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
       std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>((k + 1) * 1000003 + i)));
@@ -161,6 +191,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       detected += det;
       detected_soon += det && s.detection.time - s.contact_time <= kSoonS;
       (det ? found_force : missed_force).push_back(s.max_contact_force / kGram);
+      ++bin_trials[force_bin(s.max_contact_force / kGram)];
+      bin_detected[force_bin(s.max_contact_force / kGram)] += det;
       row.add("detected", det ? 1.0 : 0.0);
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
@@ -212,7 +244,17 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     // How hard the contacts pressed: the detected and the missed ones, in grams-force.
     res.metrics["contact_force_g.median.detected." + nm] = quantile(found_force, 0.5);
     res.metrics["contact_force_g.max.missed." + nm] = quantile(missed_force, 1.0);
+    ReportSeries rate{nm, "", {}};
+    for (size_t b = 0; b < kForceBins.size(); ++b) {
+      const std::string tag = std::string(kForceBins[b].tag) + "." + nm;
+      const double r = bin_trials[b] > 0 ? static_cast<double>(bin_detected[b]) / bin_trials[b] : kNaN;
+      res.metrics["trials_valid.by_force." + tag] = bin_trials[b];
+      res.metrics["detection_rate.by_force." + tag] = r;
+      rate.values.push_back(r);
+    }
+    by_force.series.push_back(std::move(rate));
   }
+  res.plots.push_back(std::move(by_force));
   res.metrics["latency_s.median"] = quantile(latencies, 0.5);
   res.metrics["latency_s.p95"] = quantile(latencies, 0.95);
   res.metrics["latency_s.max"] = quantile(latencies, 1.0);
