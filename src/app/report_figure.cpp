@@ -290,18 +290,26 @@ std::string figure_svg(const ReportPlot& plot, const std::vector<ReportEvent>& e
     const ReportSeries& s = plot.series[k];
     const std::vector<size_t> idx =
         reduce(plot.time, s.values, t0, t1, static_cast<int>(std::ceil(plot_w)));
-    std::string d;
-    bool pen_down = false;
+    std::string d, last;
+    int run = 0;  // points of the current stretch between gaps
+    // A sample with gaps on both sides is a zero-length segment, which the round caps draw as
+    // a dot (a lone move-to draws nothing).
+    auto end_run = [&] {
+      if (run == 1) d += " L" + last;
+      run = 0;
+    };
     for (size_t i : idx) {
       const double v = s.values[i];
       if (!std::isfinite(v) || !std::isfinite(plot.time[i])) {
-        pen_down = false;
+        end_run();
         continue;
       }
-      d += pen_down ? " L" : (d.empty() ? "M" : " M");
-      d += px(X(plot.time[i])) + " " + px(Y(v));
-      pen_down = true;
+      last = px(X(plot.time[i])) + " " + px(Y(v));
+      d += run > 0 ? " L" : (d.empty() ? "M" : " M");
+      d += last;
+      ++run;
     }
+    end_run();
     o += "<path class=\"series\" data-name=\"" + detail::xml_escape(s.name) + "\" stroke=\"" +
          detail::series_colour(k) + "\" d=\"" + d + "\"/>\n";
   }

@@ -423,6 +423,20 @@ TEST(ReportFigure, GapsBreakTheLine) {
   EXPECT_EQ(paths[0].xy.size(), 4u);
 }
 
+TEST(ReportFigure, ASampleBetweenGapsIsDrawnAsADot) {
+  // A lone move-to draws nothing; the isolated sample becomes a zero-length segment, which
+  // the round line caps show as a dot (a detection rate with one filled force bin, say).
+  ReportPlot p = small_report().plots[0];
+  p.time = {0, 1, 2, 3, 4};
+  p.series[0].values = {0, 1, NAN, 3, NAN};
+  const std::vector<PathPoints> paths = series_paths(figure_svg(p, {}));
+  ASSERT_EQ(paths.size(), 1u);
+  EXPECT_EQ(paths[0].moves, 2);
+  ASSERT_EQ(paths[0].xy.size(), 4u);  // 0, 1, then 3 twice
+  EXPECT_EQ(paths[0].xy[2], paths[0].xy[3]);
+  EXPECT_NE(paths[0].xy[1], paths[0].xy[2]);
+}
+
 TEST(ReportFigure, MillimetreValuesReadInMillimetres) {
   ReportPlot p = small_report().plots[0];
   p.y_label = "length change";

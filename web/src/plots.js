@@ -4,6 +4,9 @@
 import uPlot from 'uplot';
 import { el, fmt } from './util.js';
 
+/** Plots with at most this many samples draw a marker at each. */
+const SPARSE_POINTS = 64;
+
 const AXIS = {
   stroke: '#3e4c59',
   grid: { stroke: '#e4e7eb', width: 1 },
@@ -101,7 +104,9 @@ function make_chart(plot, data, store, card) {
         stroke: s.colour,
         width: 1.6,
         spanGaps: false,
-        points: { show: false },
+        // Markers on sparse plots (a sweep over frequencies, force bins), where a sample
+        // between gaps would otherwise not show; none on dense time series.
+        points: { show: plot.time.length <= SPARSE_POINTS, size: 6 },
         value: (u, v) => (scale.factor !== 1 && v !== null && v !== undefined
           ? fmt(v * scale.factor, scale.unit) : fmt(v, s.unit)),
       })),
