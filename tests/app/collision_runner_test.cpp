@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <utility>
 
 #include "../support/null_simulation.hpp"
 #include "tendril/app/collision_trial.hpp"
@@ -96,20 +97,21 @@ sensing:
     }
     return std::string("no error");
   };
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    detectors: eyes\n").find("detectors"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    window_q: 2.5\n").find("whole number"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    filter_window: 64\n").find("odd"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    zeta_alpha: 0.5\n").find("must be > 1"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    gate_wait_s: -1\n").find("gate_wait_s"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    baseline_cusum_weight: 1.5\n").find("[0, 1]"),
-            std::string::npos);
-  EXPECT_NE(error_of("name: s\nsensing:\n  collision:\n    sigma: 1\n").find("unknown key"),
-            std::string::npos);
+  // One bad line of sensing.collision each, and a fragment its error must contain.
+  const std::pair<const char*, const char*> bad_lines[] = {
+      {"detectors: eyes", "detectors"},
+      {"window_q: 2.5", "whole number"},
+      {"filter_window: 64", "odd"},
+      {"zeta_alpha: 0.5", "must be > 1"},
+      {"gate_wait_s: -1", "gate_wait_s"},
+      {"baseline_cusum_weight: 1.5", "[0, 1]"},
+      {"sigma: 1", "unknown key"},
+  };
+  for (const auto& [line, fragment] : bad_lines) {
+    EXPECT_NE(error_of(std::string("name: s\nsensing:\n  collision:\n    ") + line + "\n").find(fragment),
+              std::string::npos)
+        << line;
+  }
   EXPECT_NE(error_of("name: s\ncontroller:\n  reaction: hold\nsensing:\n  collision:\n    reaction: none\n")
                 .find("contradicts"),
             std::string::npos);

@@ -191,8 +191,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       detected += det;
       detected_soon += det && s.detection.time - s.contact_time <= kSoonS;
       (det ? found_force : missed_force).push_back(s.max_contact_force / kGram);
-      ++bin_trials[force_bin(s.max_contact_force / kGram)];
-      bin_detected[force_bin(s.max_contact_force / kGram)] += det;
+      const size_t bin = force_bin(s.max_contact_force / kGram);
+      ++bin_trials[bin];
+      bin_detected[bin] += det;
       row.add("detected", det ? 1.0 : 0.0);
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
