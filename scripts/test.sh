@@ -28,8 +28,10 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 
 stage "release build"
+# The report front-end is required here (setup.sh installed node and npm; the build runs
+# `npm ci`): a missing npm fails the build instead of dropping the bundle and the browser test.
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTENDRIL_BUILD_TESTS=ON \
-  -DTENDRIL_BUILD_BENCHMARKS=ON -DTENDRIL_SANITIZE=OFF "${launcher[@]}"
+  -DTENDRIL_BUILD_BENCHMARKS=ON -DTENDRIL_SANITIZE=OFF -DTENDRIL_REPORT_WEB=ON "${launcher[@]}"
 cmake --build build --parallel "$jobs"
 
 stage "release tests"
