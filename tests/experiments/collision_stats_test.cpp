@@ -132,25 +132,35 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
     EXPECT_LE(metric(r, "detection_rate_within_1_2s." + s), metric(r, "detection_rate." + s)) << s;
     EXPECT_TRUE(r.metrics.count("disk_within_1." + s)) << s;
     EXPECT_TRUE(r.metrics.count("sigma_error_frac.median." + s)) << s;
-    // The detection rate by contact force: the bins partition the valid trials, and together
-    // they give the overall rate.
-    double trials = 0.0, detected = 0.0;
+    // The detection rate and the location within one disk by contact force: the bins partition
+    // the valid trials, and together they give the overall rates.
+    double trials = 0.0, detected = 0.0, near = 0.0;
     for (const char* bin : {"lt3g", "3to10g", "10to30g", "30to100g", "100to300g", "ge300g"}) {
       const double n = metric(r, "trials_valid.by_force." + std::string(bin) + "." + s);
       const double rate = metric(r, "detection_rate.by_force." + std::string(bin) + "." + s);
+      const double within = metric(r, "disk_within_1.by_force." + std::string(bin) + "." + s);
       EXPECT_EQ(std::isnan(rate), n == 0.0) << bin << " " << s;
+      EXPECT_EQ(std::isnan(within), n == 0.0) << bin << " " << s;
       trials += n;
-      if (n > 0.0) detected += rate * n;
+      if (n > 0.0) {
+        detected += rate * n;
+        near += within * n;
+      }
     }
     EXPECT_EQ(trials, metric(r, "trials_valid." + s)) << s;
     if (trials > 0.0) {
       EXPECT_NEAR(detected / trials, metric(r, "detection_rate." + s), 1e-12) << s;
+      const double overall = metric(r, "disk_within_1." + s);  // NaN when none was located
+      EXPECT_NEAR(near / trials, std::isnan(overall) ? 0.0 : overall, 1e-12) << s;
     }
   }
-  ASSERT_EQ(r.plots.size(), 1u);
+  ASSERT_EQ(r.plots.size(), 2u);
   EXPECT_EQ(r.plots[0].id, "detection-by-force");
-  EXPECT_EQ(r.plots[0].series.size(), 3u);
-  EXPECT_EQ(r.plots[0].time.size(), r.plots[0].series[0].values.size());
+  EXPECT_EQ(r.plots[1].id, "location-by-force");
+  for (const ReportPlot& p : r.plots) {
+    EXPECT_EQ(p.series.size(), 3u) << p.id;
+    EXPECT_EQ(p.time.size(), p.series[0].values.size()) << p.id;
+  }
   EXPECT_TRUE(r.metrics.count("latency_s.p95"));
   EXPECT_TRUE(r.metrics.count("dual_discrimination_rate"));
   EXPECT_EQ(metric(r, "pre_contact_alarms"), 0.0);

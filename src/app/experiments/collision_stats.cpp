@@ -154,12 +154,19 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const double hi = std::isfinite(b.hi) ? b.hi : 1000.0;
     by_force.time.push_back(std::log10(b.lo > 0.0 ? std::sqrt(b.lo * hi) : 1.0));
   }
+  // The same bins for Algorithm 5: the share of the bin's valid contacts located within one disk.
+  ReportPlot location_by_force;
+  location_by_force.id = "location-by-force";
+  location_by_force.title = "Contacts located within one disk, by their largest contact force";
+  location_by_force.y_label = "estimated disk within 1 of the true disk";
+  location_by_force.x_label = by_force.x_label;
+  location_by_force.time = by_force.time;
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
     std::vector<double> sigma_err, found_force, missed_force;
-    std::array<int, kForceBins.size()> bin_trials{}, bin_detected{};
+    std::array<int, kForceBins.size()> bin_trials{}, bin_detected{}, bin_within1{};
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
       std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>((k + 1) * 1000003 + i)));
@@ -213,7 +220,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       if (det && s.detection.located && e.valid) {
         ++located;
         const int disk_true = static_cast<int>(std::lround(s.contact_sigma / (L / (e.num_disks - 1))));
-        within1 += std::abs(e.disk - disk_true) <= 1;
+        const bool near = std::abs(e.disk - disk_true) <= 1;
+        within1 += near;
+        bin_within1[bin] += near;
         sigma_err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
         row.add("disk_true", static_cast<double>(disk_true))
             .add("disk_est", static_cast<double>(e.disk))
@@ -245,17 +254,22 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     // How hard the contacts pressed: the detected and the missed ones, in grams-force.
     res.metrics["contact_force_g.median.detected." + nm] = quantile(found_force, 0.5);
     res.metrics["contact_force_g.max.missed." + nm] = quantile(missed_force, 1.0);
-    ReportSeries rate{nm, "", {}};
+    ReportSeries rate{nm, "", {}}, near{nm, "", {}};
     for (size_t b = 0; b < kForceBins.size(); ++b) {
       const std::string tag = std::string(kForceBins[b].tag) + "." + nm;
       const double r = bin_trials[b] > 0 ? static_cast<double>(bin_detected[b]) / bin_trials[b] : kNaN;
+      const double w = bin_trials[b] > 0 ? static_cast<double>(bin_within1[b]) / bin_trials[b] : kNaN;
       res.metrics["trials_valid.by_force." + tag] = bin_trials[b];
       res.metrics["detection_rate.by_force." + tag] = r;
+      res.metrics["disk_within_1.by_force." + tag] = w;
       rate.values.push_back(r);
+      near.values.push_back(w);
     }
     by_force.series.push_back(std::move(rate));
+    location_by_force.series.push_back(std::move(near));
   }
   res.plots.push_back(std::move(by_force));
+  res.plots.push_back(std::move(location_by_force));
   res.metrics["latency_s.median"] = quantile(latencies, 0.5);
   res.metrics["latency_s.p95"] = quantile(latencies, 0.95);
   res.metrics["latency_s.max"] = quantile(latencies, 1.0);
