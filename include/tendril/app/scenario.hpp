@@ -253,7 +253,7 @@ struct CollisionSpec {
   double jfd_friction_fraction = 0.1;  ///< fraction: eps_tau of IV.3
   double jfd_residual_fraction = 0.02;  ///< capstan: relative error of the robot-side forces
   double jfd_load_cell_noise = 0.01;    ///< capstan: load-cell noise RMS [N]
-  double jfd_alpha = 2.0;
+  double jfd_alpha = 1.5;
   int jfd_window_q = 12;            ///< [samples]
 };
 

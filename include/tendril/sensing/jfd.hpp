@@ -49,7 +49,7 @@ struct JfdOptions {
   JfdModel model = JfdModel::kCapstan;
   double xi_floor = 1.0e-3;      ///< [N m] generalised-force floor (sensor noise, model error)
   double friction_fraction = 0.1;  ///< eps_tau of IV.3 (kFraction)
-  double alpha = 2.0;            ///< margin on the bound
+  double alpha = 1.5;            ///< margin on the bound (docs/sensing.md: the free-motion chi / xi)
   int window_q = 12;             ///< consecutive samples above xi
   double residual_fraction = 0.02;  ///< eps_res: relative error of the robot side (kCapstan)
   double load_cell_noise = 0.01;    ///< sigma_lc: load-cell noise RMS [N] (kCapstan)
