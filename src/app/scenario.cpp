@@ -1249,9 +1249,24 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
     }
     if (s.controller.reaction != "none") {
       // The hybrid controller presses the surface on purpose and owns its commands (engage,
-      // retract, hold); a collision reaction that silently did nothing would be a surprise.
-      fail(c, *x, "type hybrid does not apply a collision reaction ('" + s.controller.reaction +
-                      "'): use reaction: none (the collision detector still runs and reports)");
+      // retract, hold); a collision reaction that silently did nothing would be a surprise. The
+      // error points at the reaction where it was given: controller.reaction or
+      // sensing.collision.reaction.
+      Field where = *x;
+      auto given_under = [&](const Field& parent) {
+        if (!parent.node.IsMap() || !parent.node["reaction"].IsDefined()) return false;
+        const YAML::Node r = parent.node["reaction"];
+        where = Field{r, child_path(parent.path, "reaction"), line_of(r, parent.line)};
+        return true;
+      };
+      if (!given_under(*x)) {
+        if (const auto sensing = top.optional("sensing"); sensing && sensing->node.IsMap()) {
+          const YAML::Node cn = sensing->node["collision"];
+          if (cn.IsDefined()) given_under(Field{cn, child_path(sensing->path, "collision"), line_of(cn, sensing->line)});
+        }
+      }
+      fail(c, where, "controller type hybrid does not apply a collision reaction ('" + s.controller.reaction +
+                         "'): use reaction: none (the collision detector still runs and reports)");
     }
   }
   if (s.controller.type == "teleop" && s.master.type == "none") {

@@ -757,8 +757,12 @@ const std::map<std::string, std::string>& bad_cases() {
        "hybrid_tip_sensor_missing.yaml:6: controller: hybrid.source.type tip_sensor needs "
        "plant.tip_force_sensor: true"},
       {"hybrid_with_reaction.yaml",
-       "hybrid_with_reaction.yaml:6: controller: type hybrid does not apply a collision reaction "
-       "('hold'): use reaction: none (the collision detector still runs and reports)"},
+       "hybrid_with_reaction.yaml:7: controller.reaction: controller type hybrid does not apply a "
+       "collision reaction ('hold'): use reaction: none (the collision detector still runs and reports)"},
+      {"hybrid_with_sensing_reaction.yaml",
+       "hybrid_with_sensing_reaction.yaml:14: sensing.collision.reaction: controller type hybrid does "
+       "not apply a collision reaction ('stop_segments'): use reaction: none (the collision detector "
+       "still runs and reports)"},
       {"hybrid_without_probe.yaml",
        "hybrid_without_probe.yaml:3: controller: type hybrid needs plant.probe_radius > 0 (the probe "
        "sphere that presses the surface)"},
