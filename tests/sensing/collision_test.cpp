@@ -243,6 +243,60 @@ TEST(CollisionDetector, UpdatesDoNotAllocateThroughDetectionAndLocation) {
   EXPECT_TRUE(det.segments()[1].located);
 }
 
+// Everything the detector knows, compared field by field (bit for bit).
+void expect_same(const CollisionDetector& a, const CollisionDetector& b) {
+  ASSERT_EQ(a.events().size(), b.events().size());
+  for (size_t i = 0; i < a.events().size(); ++i) {
+    EXPECT_EQ(a.events()[i].t, b.events()[i].t) << i;
+    EXPECT_EQ(a.events()[i].segment, b.events()[i].segment) << i;
+    EXPECT_EQ(a.events()[i].kind, b.events()[i].kind) << i;
+    EXPECT_EQ(a.events()[i].value, b.events()[i].value) << i;
+  }
+  for (size_t k = 0; k < a.segments().size(); ++k) {
+    const SegmentCollision &x = a.segments()[k], &y = b.segments()[k];
+    EXPECT_EQ(x.smd_detected, y.smd_detected) << k;
+    EXPECT_EQ(x.time, y.time) << k;
+    EXPECT_EQ(x.role, y.role) << k;
+    EXPECT_EQ(x.located, y.located) << k;
+    EXPECT_EQ(x.estimate.disk, y.estimate.disk) << k;
+    EXPECT_EQ(x.estimate.sigma, y.estimate.sigma) << k;
+    EXPECT_EQ(x.estimate.sigma_std, y.estimate.sigma_std) << k;
+    EXPECT_EQ(a.smd(static_cast<int>(k)).state().cusum, b.smd(static_cast<int>(k)).state().cusum) << k;
+    EXPECT_EQ(a.smd(static_cast<int>(k)).last().mu_b, b.smd(static_cast<int>(k)).last().mu_b) << k;
+  }
+}
+
+TEST(CollisionDetector, ACopyIsACheckpointThatContinuesBitForBitWithoutAllocating) {
+  SyntheticTracker tracker(tracker_options(8));
+  const SyntheticContact c{1, 2.0, 3 * length(1) / 7};
+  const SyntheticRun run = test::chapter4_run({&c, 1}, &tracker);
+  CollisionDetector det(test::bajo3seg(), CollisionOptions{});
+  auto feed = [&](CollisionDetector& d, size_t from, size_t to) {
+    for (size_t i = from; i < to; ++i) d.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
+  };
+  // The checkpoint just before the contact, while every filter and baseline is warm.
+  size_t half = 0;
+  while (half < run.t.size() && run.t[half] < c.time - 0.1) ++half;
+  ASSERT_LT(half + 200, run.t.size());
+  feed(det, 0, half);
+  EXPECT_FALSE(det.segments()[1].collision);
+  CollisionDetector copy(det);
+  CollisionDetector restored(test::bajo3seg(), CollisionOptions{});
+  feed(restored, 0, 50);  // some other state, overwritten by the assignment
+  restored = det;
+  feed(det, half, run.t.size());
+  {
+    testing::AllocationScope scope;  // the copy detects and locates without allocating
+    feed(copy, half, run.t.size());
+    feed(restored, half, run.t.size());
+    EXPECT_EQ(scope.count(), 0u);
+  }
+  ASSERT_TRUE(det.segments()[1].collision);
+  ASSERT_TRUE(det.segments()[1].located);
+  expect_same(det, copy);
+  expect_same(det, restored);
+}
+
 // Joint force deviation on synthetic load cells: the model forces plus a contact's
 // generalised force on one segment, mapped to the actuators by (J_joint^T)^+.
 // A held pose of bajo3seg with its joint Jacobian, (J_joint^T)^+ and a constant model pull of

@@ -132,6 +132,15 @@ class CollisionDetector {
   /// Throws InputError when options are invalid or the robot has no segment or more than
   /// kMaxReactionSegments.
   CollisionDetector(const model::Robot& robot, const Options& options);
+  /// A copy is a checkpoint: it holds every segment's SMD (filter ring, baseline, window,
+  /// history), the JFD, the base-pose histories, the roles, the events and the reaction, and
+  /// continues bit for bit as the original would. Copying allocates; the copy's updates do not
+  /// (the event list and the location window keep their reserved capacity). Assigning a copy to
+  /// a detector of the same robot restores it. The robot must outlive both.
+  CollisionDetector(const CollisionDetector& other);
+  CollisionDetector& operator=(const CollisionDetector& other);
+  CollisionDetector(CollisionDetector&&) noexcept = default;
+  CollisionDetector& operator=(CollisionDetector&&) noexcept = default;
 
   /// One tracker sample at t [s]: the commanded psi and psi_dot (n), and for every segment
   /// (chain order) the measured poses of its base disk X_MB and end disk X_MG in the tracker
