@@ -99,52 +99,6 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
   reaction_.num_segments = static_cast<int>(segs.size());
 }
 
-CollisionDetector::CollisionDetector(const CollisionDetector& other)
-    : robot_(other.robot_),
-      options_(other.options_),
-      smd_(other.smd_),
-      length_(other.length_),
-      intervals_(other.intervals_),
-      psi_offset_(other.psi_offset_),
-      jfd_(other.jfd_),
-      segments_(other.segments_),
-      base_(other.base_),
-      roles_(other.roles_),
-      jfd_quiet_(other.jfd_quiet_),
-      dropped_events_(other.dropped_events_),
-      whole_arm_(other.whole_arm_),
-      reaction_(other.reaction_) {
-  // A vector copy has only the capacity of its elements: reserve as the constructor does.
-  events_.reserve(std::max(static_cast<size_t>(options_.max_events), other.events_.size()));
-  events_ = other.events_;
-  window_.reserve(kSmdHistory);
-  window_ = other.window_;
-}
-
-CollisionDetector& CollisionDetector::operator=(const CollisionDetector& other) {
-  if (this == &other) return *this;
-  robot_ = other.robot_;
-  options_ = other.options_;
-  smd_ = other.smd_;
-  length_ = other.length_;
-  intervals_ = other.intervals_;
-  psi_offset_ = other.psi_offset_;
-  jfd_ = other.jfd_;
-  segments_ = other.segments_;
-  // Assignment keeps this vector's storage when it is large enough.
-  events_.reserve(std::max(static_cast<size_t>(options_.max_events), other.events_.size()));
-  events_ = other.events_;
-  window_.reserve(kSmdHistory);
-  window_ = other.window_;
-  base_ = other.base_;
-  roles_ = other.roles_;
-  jfd_quiet_ = other.jfd_quiet_;
-  dropped_events_ = other.dropped_events_;
-  whole_arm_ = other.whole_arm_;
-  reaction_ = other.reaction_;
-  return *this;
-}
-
 void CollisionDetector::reset() {
   for (SegmentSmd& s : smd_) s.reset();
   for (BasePoseHistory& b : base_) b.reset();

@@ -137,8 +137,8 @@ class CollisionDetector {
   /// continues bit for bit as the original would. Copying allocates; the copy's updates do not
   /// (the event list and the location window keep their reserved capacity). Assigning a copy to
   /// a detector of the same robot restores it. The robot must outlive both.
-  CollisionDetector(const CollisionDetector& other);
-  CollisionDetector& operator=(const CollisionDetector& other);
+  CollisionDetector(const CollisionDetector& other) = default;
+  CollisionDetector& operator=(const CollisionDetector& other) = default;
   CollisionDetector(CollisionDetector&&) noexcept = default;
   CollisionDetector& operator=(CollisionDetector&&) noexcept = default;
 
@@ -194,8 +194,28 @@ class CollisionDetector {
   std::vector<int> psi_offset_;
   JfdDetector jfd_;
   std::vector<SegmentCollision> segments_;
-  std::vector<CollisionEvent> events_;
-  std::vector<ContactSample> window_;   // capacity kSmdHistory
+  // A vector whose copies keep the source's capacity, so that a copied detector's updates
+  // stay within the storage its constructor reserved (std::vector copies only the elements).
+  template <class T>
+  class Reserved : public std::vector<T> {
+   public:
+    Reserved() = default;
+    Reserved(const Reserved& o) : std::vector<T>() {
+      this->reserve(o.capacity());
+      this->assign(o.begin(), o.end());
+    }
+    Reserved& operator=(const Reserved& o) {
+      if (this == &o) return *this;
+      if (this->capacity() < o.capacity()) this->reserve(o.capacity());
+      this->assign(o.begin(), o.end());
+      return *this;
+    }
+    Reserved(Reserved&&) noexcept = default;
+    Reserved& operator=(Reserved&&) noexcept = default;
+  };
+
+  Reserved<CollisionEvent> events_;     // capacity options.max_events
+  Reserved<ContactSample> window_;      // capacity kSmdHistory
   std::vector<BasePoseHistory> base_;  // measured base poses for the contact model (kWorld)
   std::vector<SegmentRole> roles_;
   std::vector<double> jfd_quiet_;  // per segment: last force sample with chi <= jfd_onset_fraction xi [s]
