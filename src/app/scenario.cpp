@@ -1252,20 +1252,16 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
       // retract, hold); a collision reaction that silently did nothing would be a surprise. The
       // error points at the reaction where it was given: controller.reaction or
       // sensing.collision.reaction.
-      Field where = *x;
-      auto given_under = [&](const Field& parent) {
-        if (!parent.node.IsMap() || !parent.node["reaction"].IsDefined()) return false;
-        const YAML::Node r = parent.node["reaction"];
-        where = Field{r, child_path(parent.path, "reaction"), line_of(r, parent.line)};
-        return true;
-      };
-      if (!given_under(*x)) {
-        if (const auto sensing = top.optional("sensing"); sensing && sensing->node.IsMap()) {
-          const YAML::Node cn = sensing->node["collision"];
-          if (cn.IsDefined()) given_under(Field{cn, child_path(sensing->path, "collision"), line_of(cn, sensing->line)});
+      // (Both maps were read above, so their keys are valid.)
+      std::optional<Field> where = MapReader(c, *x, allowed_keys("controller")).optional("reaction");
+      if (!where) {
+        if (const auto sensing = top.optional("sensing")) {
+          if (const auto col = MapReader(c, *sensing, allowed_keys("sensing")).optional("collision")) {
+            where = MapReader(c, *col, allowed_keys("sensing.collision")).optional("reaction");
+          }
         }
       }
-      fail(c, where, "controller type hybrid does not apply a collision reaction ('" + s.controller.reaction +
+      fail(c, where ? *where : *x, "controller type hybrid does not apply a collision reaction ('" + s.controller.reaction +
                          "'): use reaction: none (the collision detector still runs and reports)");
     }
   }
