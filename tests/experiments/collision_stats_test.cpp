@@ -216,12 +216,12 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   o.overrides = {"sensing.collision.jfd.residual_fraction=0.05", "sensing.collision.jfd.load_cell_noise=0.02"};
   EXPECT_EQ(experiments::detector_from_overrides(o).jfd.residual_fraction, 0.05);
   EXPECT_EQ(experiments::detector_from_overrides(o).jfd.load_cell_noise, 0.02);
-  o.overrides = {"sensing.collision.onset_explains_s=0.2", "sensing.collision.locate_from_onset=true"};
+  o.overrides = {"sensing.collision.onset_explains_s=0.2", "sensing.collision.locate_from_onset=false"};
   EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.2);
-  EXPECT_TRUE(experiments::detector_from_overrides(o).locate_from_onset);
+  EXPECT_FALSE(experiments::detector_from_overrides(o).locate_from_onset);
   o.overrides = {};
   EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.0);  // off by default
-  EXPECT_FALSE(experiments::detector_from_overrides(o).locate_from_onset);
+  EXPECT_TRUE(experiments::detector_from_overrides(o).locate_from_onset);  // on by default
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_s, 0.0);  // the assumed instant only
   EXPECT_EQ(experiments::detector_from_overrides(o).jfd_onset_fraction, 0.0);
   o.overrides = {"sensing.collision.contact_onset_search_s=0.2", "sensing.collision.contact_onset_search_after_s=0.3",

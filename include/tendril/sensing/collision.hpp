@@ -94,8 +94,9 @@ struct CollisionOptions {
   double onset_explains_s = 0.0;
   /// Algorithm 5's contact instant from the deviation's onset (the CUSUM's last zero crossing)
   /// rather than from the first sample of IV.17's window (also while another detector fired
-  /// first). Off by default: no gain measured on collision-stats (docs/collision-experiments.md).
-  bool locate_from_onset = false;
+  /// first). On by default: on collision-stats it locates more of segment 2's slowly loaded
+  /// contacts within one disk (docs/collision-experiments.md); false: IV.17's window.
+  bool locate_from_onset = true;
   /// Algorithm 5's contact instant when the JFD fired first (no SMD window yet): the last
   /// force sample at which the segment's chi was at most this fraction of xi (where the joint
   /// force deviation began to rise), rather than the first sample of the JFD's Q-window
