@@ -57,6 +57,11 @@ sensing:
     enabled: true
     detectors: either
     reaction: none
+    # Algorithm 5 as collision-stats measures it on bajo3seg (docs/collision-experiments.md)
+    contact_model: [elastic, elastic, auto]
+    contact_exclude_free: true
+    jfd_onset_fraction: 0.5
+    jfd_onset_extrapolate: true
     rearm_s: 1.2
 checks:
   - {metric: contact.impacts.seg2, op: "==", limit: 10}

@@ -31,6 +31,11 @@ sensing:
     enabled: true
     detectors: either
     reaction: none
+    # Algorithm 5 as collision-stats measures it on bajo3seg (docs/collision-experiments.md)
+    contact_model: [elastic, elastic, auto]
+    contact_exclude_free: true
+    jfd_onset_fraction: 0.5
+    jfd_onset_extrapolate: true
 checks:
   - {metric: smd.detected.seg1, op: "==", limit: 1}
   - {metric: smd.false_alarms, op: "==", limit: 0}

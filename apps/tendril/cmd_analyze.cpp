@@ -4,6 +4,8 @@
 
 #include <memory>
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include "cli_util.hpp"
 #include "command.hpp"
@@ -22,7 +24,10 @@ struct AnalyzeCollisionOptions {
   int q = sensing::SmdOptions{}.window_q;
   double epsilon = 0.0;  // > 0: fixed threshold
   bool no_baseline = false;
-  std::string contact_model = "auto";
+  std::string contact_model = "auto";  // one name, or one per segment, comma-separated
+  bool exclude_free = false;
+  double jfd_onset_fraction = 0.0;
+  bool jfd_extrapolate = false;
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -51,8 +56,31 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
     opts.smd.epsilon = o.epsilon;
   }
   if (o.no_baseline) opts.smd.baseline_time = 0.0;
-  if (!sensing::contact_frame_from_name(o.contact_model, opts.contact.frame))
-    throw ArgError("--contact-model", "must be auto, base, world, normal or elastic, got '" + o.contact_model + "'");
+  // One model, or one per segment (chain order): "elastic,elastic,auto".
+  std::vector<sensing::ContactFrame> models;
+  for (size_t begin = 0;;) {
+    const size_t end = o.contact_model.find(',', begin);
+    const std::string name = o.contact_model.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    sensing::ContactFrame f{};
+    if (!sensing::contact_frame_from_name(name, f)) {
+      throw ArgError("--contact-model", "must be auto, base, world, normal or elastic, or one of them per segment "
+                                        "separated by commas, got '" + o.contact_model + "'");
+    }
+    models.push_back(f);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  opts.contact.frame = models.front();
+  if (models.size() > 1) opts.contact_models = models;
+  opts.contact.exclude_free = o.exclude_free;
+  opts.jfd_onset_fraction = o.jfd_onset_fraction;
+  opts.jfd_onset_extrapolate = o.jfd_extrapolate;
+  if (!(o.jfd_onset_fraction >= 0.0 && o.jfd_onset_fraction < 1.0)) {
+    throw ArgError("--jfd-onset-fraction", "must be in [0, 1)");
+  }
+  if (o.jfd_extrapolate && !(o.jfd_onset_fraction > 0.0)) {
+    throw ArgError("--jfd-extrapolate", "needs --jfd-onset-fraction > 0 (e.g. 0.5)");
+  }
   std::string why;
   if (!opts.smd.filter.is_valid(&why)) throw ArgError("--window", why);
   if (!opts.is_valid(&why)) throw ArgError("analyze collision", why);
@@ -62,6 +90,11 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
 int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   const model::Robot robot = load_robot_arg(o.robot);
   const sensing::CollisionOptions opts = detector_options(o);
+  if (!opts.contact_models.empty() && opts.contact_models.size() != robot.segment_stages().size()) {
+    throw ArgError("--contact-model", "names " + std::to_string(opts.contact_models.size()) + " models, robot '" +
+                                          robot.name() + "' has " + std::to_string(robot.segment_stages().size()) +
+                                          " segments");
+  }
   const sensing::CollisionLog log = sensing::read_collision_log_file(robot, o.log);
   if (opts.combination != sensing::DetectorCombination::kSmd && !log.has_forces) {
     throw ArgError("--detector", "'" + o.combination + "' needs load-cell columns (<q>.force) in the log");
@@ -186,7 +219,14 @@ void setup_analyze(CLI::App& app, Context& ctx) {
                   "Algorithm 5's contact model: auto (default: base or elastic, the better fit), "
                   "base (A2, fixed in the segment's base), world (fixed in the tracker frame), "
                   "normal (blocked along the push direction only), elastic (fixed in the tracker "
-                  "frame, the proximal part bending under the contact force)");
+                  "frame, the proximal part bending under the contact force); or one per "
+                  "segment, comma-separated (elastic,elastic,auto: collision-stats' choice on bajo3seg)");
+  cmd->add_flag("--exclude-free", o->exclude_free,
+                "Leave d0, the free segment, out of the contact estimate (it stays in the table)");
+  cmd->add_option("--jfd-onset-fraction", o->jfd_onset_fraction,
+                  "JFD onset: the last force sample with chi <= this fraction of xi (default 0: its Q-window)");
+  cmd->add_flag("--jfd-extrapolate", o->jfd_extrapolate,
+                "Extrapolate the JFD's ramp to chi = 0; Algorithm 5's instant the earlier of it and the SMD's");
   ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
 }
 

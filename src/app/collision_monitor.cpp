@@ -113,6 +113,15 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   if (!sensing::contact_frame_from_name(c.contact_model, o.contact.frame)) {
     throw InputError("sensing.collision.contact_model: unknown contact model '" + c.contact_model + "'");
   }
+  for (const std::string& m : c.contact_models) {
+    sensing::ContactFrame f{};
+    if (!sensing::contact_frame_from_name(m, f)) {
+      throw InputError("sensing.collision.contact_model: unknown contact model '" + m + "'");
+    }
+    o.contact_models.push_back(f);
+  }
+  o.contact.exclude_free = c.contact_exclude_free;
+  o.jfd_onset_extrapolate = c.jfd_onset_extrapolate;
   const std::string& r = sc.controller.reaction;
   o.reaction.mode = r == "stop_segments" ? sensing::ReactionMode::kStopConstrained
                     : r == "hold"        ? sensing::ReactionMode::kHoldAll

@@ -136,7 +136,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "baseline_cusum_weight", "cusum_drift", "cusum_limit",
         "distal_explains_s", "onset_explains_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
-        "jfd_onset_fraction", "locate", "contact_model", "reaction",
+        "jfd_onset_fraction", "jfd_onset_extrapolate", "locate", "contact_model", "contact_exclude_free", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd",
        {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
@@ -746,8 +746,21 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
     }
   }
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
-  if (const auto x = cm.optional("contact_model"))
-    o.contact_model = read_choice(c, *x, "contact model", {"auto", "base", "world", "normal"});
+  if (const auto x = cm.optional("contact_model")) {
+    const std::vector<std::string> models{"auto", "base", "world", "normal", "elastic"};
+    if (x->node.IsSequence()) {  // one per segment; the robot's segment count is checked later
+      o.contact_models.clear();
+      for (const Field& item : read_list(c, *x, "contact models, one per segment")) {
+        o.contact_models.push_back(read_choice(c, item, "contact model", models));
+      }
+      if (o.contact_models.empty()) fail(c, *x, "must name a contact model, or one per segment");
+    } else {
+      o.contact_model = read_choice(c, *x, "contact model", models);
+      o.contact_models.clear();  // one model for every segment
+    }
+  }
+  if (const auto x = cm.optional("contact_exclude_free")) o.contact_exclude_free = read_bool(c, *x);
+  if (const auto x = cm.optional("jfd_onset_extrapolate")) o.jfd_onset_extrapolate = read_bool(c, *x);
   if (const auto x = cm.optional("stop_affected")) o.stop_affected = read_bool(c, *x);
   if (const auto x = cm.optional("rearm_s")) o.rearm_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("cusum_drift")) {
@@ -1568,7 +1581,12 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "baseline_time", cs.baseline_time);
   kn(e, "baseline_cusum_weight", cs.baseline_cusum_weight);
   kv(e, "locate", cs.locate);
-  kv(e, "contact_model", cs.contact_model);
+  if (cs.contact_models.empty()) {
+    kv(e, "contact_model", cs.contact_model);
+  } else {
+    e << YAML::Key << "contact_model" << YAML::Value << YAML::Flow << cs.contact_models;
+  }
+  kv(e, "contact_exclude_free", cs.contact_exclude_free);
   kv(e, "stop_affected", cs.stop_affected);
   kn(e, "rearm_s", cs.rearm_s);
   kn(e, "cusum_drift", cs.cusum_drift);
@@ -1579,6 +1597,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "contact_onset_search_s", cs.contact_onset_search_s);
   kn(e, "contact_onset_search_after_s", cs.contact_onset_search_after_s);
   kn(e, "jfd_onset_fraction", cs.jfd_onset_fraction);
+  kv(e, "jfd_onset_extrapolate", cs.jfd_onset_extrapolate);
   e << YAML::Key << "jfd" << YAML::Value << YAML::BeginMap;
   kv(e, "model", cs.jfd_model);
   kn(e, "xi_floor", cs.jfd_xi_floor);

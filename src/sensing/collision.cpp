@@ -67,6 +67,9 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!(jfd_onset_fraction >= 0.0 && jfd_onset_fraction < 1.0)) {
     return fail("jfd_onset_fraction: must be in [0, 1) (0: the JFD window's start)");
   }
+  if (jfd_onset_extrapolate && !(jfd_onset_fraction > 0.0)) {
+    return fail("jfd_onset_extrapolate: needs jfd_onset_fraction > 0 (the ramp's second point)");
+  }
   if (max_events < 1) return fail("max_events: must be at least 1");
   return true;
 }
@@ -80,6 +83,10 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
   if (segs.size() > static_cast<size_t>(kMaxReactionSegments)) {
     throw InputError("collision: at most " + std::to_string(kMaxReactionSegments) +
                      " segments are supported");
+  }
+  if (!options_.contact_models.empty() && options_.contact_models.size() != segs.size()) {
+    throw InputError("collision: contact_models has " + std::to_string(options_.contact_models.size()) +
+                     " entries, robot '" + robot.name() + "' has " + std::to_string(segs.size()) + " segments");
   }
   for (int s : segs) {
     const model::Stage& st = robot.stage(s);
@@ -184,8 +191,12 @@ void CollisionDetector::after_forces(double t) {
     if (j.detected && !c.jfd_detected) {
       c.jfd_detected = true;
       c.jfd_time = t;
-      c.jfd_onset_time = options_.jfd_onset_fraction > 0.0 ? std::min(jfd_quiet_[static_cast<size_t>(k)], j.window_start)
-                                                           : j.window_start;
+      const double f = options_.jfd_onset_fraction;
+      c.jfd_onset_time = f > 0.0 ? std::min(jfd_quiet_[static_cast<size_t>(k)], j.window_start) : j.window_start;
+      // The ramp through (t_f, f xi) and (t_1, xi) back to chi = 0.
+      if (options_.jfd_onset_extrapolate) {
+        c.jfd_onset_time -= f / (1.0 - f) * (j.window_start - c.jfd_onset_time);
+      }
       push_event(t, k, CollisionEventKind::kJfdDetected, j.chi);
       combine(k, t);
     }
@@ -323,7 +334,13 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   }
   // From the onset the crossing is of cusum_drift * epsilon, at the fraction cusum_drift * f.
   if (from_onset) f *= options_.smd.cusum_drift;
-  const long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
+  long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
+  if (options_.jfd_onset_extrapolate && from_onset && c.jfd_detected) {
+    // The earlier of the SMD's onset and the JFD's extrapolated one.
+    long r = s.samples - 1;
+    while (r > oldest && smd.history(r - 1).t >= c.jfd_onset_time) --r;
+    contact = std::min(contact, r);
+  }
   // Candidate instants of the joint search (contact.onset_search_s, onset_search_after_s): the
   // window starts half a filter window after the latest, so that it holds no pre-contact data
   // for any of them.
@@ -368,9 +385,11 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
     if (!base_[ki].fill(i, at) && j > 0) continue;  // no measured base pose there
     onset_index[n_onsets++] = i;
   }
+  ContactLocationOptions contact_options = options_.contact;  // plain data: no allocation
+  if (!options_.contact_models.empty()) contact_options.frame = options_.contact_models[ki];
   estimate_contact_location_and_instant(length_[ki], intervals_[ki],
                                         std::span<const ContactSample>(onsets.data(), n_onsets), window_,
-                                        options_.contact, c.estimate);
+                                        contact_options, c.estimate);
   const SmdHistorySample& h0 = smd.history(onset_index[static_cast<size_t>(c.estimate.onset)]);
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;

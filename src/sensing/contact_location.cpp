@@ -503,8 +503,9 @@ void estimate_contact_location_and_instant(double L, int intervals, std::span<co
   fill_trig(w, trig);
   const bool automatic = options.frame == ContactFrame::kAuto;
   const ContactFrame frames[2] = {automatic ? ContactFrame::kBase : options.frame, ContactFrame::kElastic};
-  // d0 (the free segment) does not depend on the instant.
-  const double free_mu = cost_at(L, 0.0, onsets[0], frames[0], w, trig).mean_mu;
+  // d0 (the free segment) does not depend on the instant; with exclude_free it is no candidate.
+  const double free_mu = options.exclude_free ? std::numeric_limits<double>::infinity()
+                                              : cost_at(L, 0.0, onsets[0], frames[0], w, trig).mean_mu;
   size_t best = 0;
   double best_mu = std::numeric_limits<double>::infinity();
   for (size_t o = 0; o < onsets.size() && o < static_cast<size_t>(kMaxContactOnsets); ++o) {
@@ -559,17 +560,22 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
     std::array<PartialCost, kMaxContactDisks> partial{};
     std::array<bool, kMaxContactDisks> stopped{};
     const bool bounded = m > 0;
-    int b = 0;
+    // The first candidate guess: d0, or d1 with exclude_free (d0 stays in the table).
+    const int first = options.exclude_free ? 1 : 0;
+    int b = first;
+    bool have = false;  // b holds a completed candidate guess of this pass
     for (int j = 0; j <= N; ++j) {
       const auto i = static_cast<size_t>(j);
       if (j == 0 && m > 0) {  // the free segment: already evaluated
         mu[0] = out.mean_smd[0];
         mu2[0] = mean_mu2[0];
+        have = first == 0;
         continue;
       }
       const GuessedContact model = guessed_contact(L, L * j / N, at, frame, window, trig);
+      const double so_far = have ? mu[static_cast<size_t>(b)] : std::numeric_limits<double>::infinity();
       const double limit =
-          bounded ? sum_limit(std::min(out.mean_smd[static_cast<size_t>(best)], mu[static_cast<size_t>(b)]), window)
+          bounded ? sum_limit(std::min(out.mean_smd[static_cast<size_t>(best)], so_far), window)
                   : std::numeric_limits<double>::infinity();
       if (!accumulate(model, window, trig, partial[i], limit)) {
         stopped[i] = true;
@@ -578,9 +584,12 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
       const Cost c = mean_cost(partial[i], window);
       mu[i] = c.mean_mu;
       mu2[i] = c.mean_mu2;
-      if (c.mean_mu < mu[static_cast<size_t>(b)]) b = j;
+      if (j >= first && (!have || c.mean_mu < mu[static_cast<size_t>(b)])) {
+        b = j;
+        have = true;
+      }
     }
-    if (m == 0 || mu[static_cast<size_t>(b)] < out.mean_smd[static_cast<size_t>(best)]) {
+    if (m == 0 || (have && mu[static_cast<size_t>(b)] < out.mean_smd[static_cast<size_t>(best)])) {
       for (int j = 1; j <= N; ++j) {  // complete the stopped passes: the kept model's table
         const auto i = static_cast<size_t>(j);
         if (!stopped[i]) continue;
@@ -589,9 +598,9 @@ void estimate_contact_location(double L, int intervals, const ContactSample& at,
         mu[i] = c.mean_mu;
         mu2[i] = c.mean_mu2;
       }
-      int b2 = 0;  // the first minimum of each table
-      b = 0;
-      for (int j = 1; j <= N; ++j) {
+      int b2 = first;  // the first minimum of each table (from d1 with exclude_free)
+      b = first;
+      for (int j = first + 1; j <= N; ++j) {
         if (mu[static_cast<size_t>(j)] < mu[static_cast<size_t>(b)]) b = j;
         if (mu2[static_cast<size_t>(j)] < mu2[static_cast<size_t>(b2)]) b2 = j;
       }

@@ -198,6 +198,27 @@ TEST(CliAnalyze, UnknownContactModelIsBadInputNamingIt) {
   EXPECT_NE(r.err.find("sideways"), std::string::npos) << r.err;
 }
 
+TEST(CliAnalyze, PerSegmentContactModelsMustMatchTheRobotsSegments) {
+  Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--contact-model", "elastic,auto"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--contact-model"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("3 segments"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--contact-model", "elastic,,auto"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--contact-model"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--jfd-extrapolate"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--jfd-onset-fraction"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--jfd-onset-fraction", "1"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--jfd-onset-fraction"), std::string::npos) << r.err;
+  // A valid list gets as far as the log.
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "no_such_log_xyz.csv", "--contact-model",
+                   "elastic,elastic,auto", "--exclude-free", "--jfd-onset-fraction", "0.5", "--jfd-extrapolate"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("no_such_log_xyz.csv"), std::string::npos) << r.err;
+}
+
 TEST(CliFk, UnknownRobotIsBadInputNamingIt) {
   const Result r = run_tendril({"fk", "no_such_robot_xyz", "--psi", "1,0"});
   expect_input_error(r);

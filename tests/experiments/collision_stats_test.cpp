@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "experiments/collision_common.hpp"
 #include "tendril/app/experiment.hpp"
@@ -223,7 +224,26 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   EXPECT_EQ(experiments::detector_from_overrides(o).onset_explains_s, 0.0);  // off by default
   EXPECT_TRUE(experiments::detector_from_overrides(o).locate_from_onset);  // on by default
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_s, 0.0);  // the assumed instant only
-  EXPECT_EQ(experiments::detector_from_overrides(o).jfd_onset_fraction, 0.0);
+  {
+    // bajo3seg's Algorithm 5 as measured on collision-stats (docs/collision-experiments.md).
+    const sensing::CollisionOptions base = experiments::detector_from_overrides(o);
+    EXPECT_EQ(base.jfd_onset_fraction, 0.5);
+    EXPECT_TRUE(base.jfd_onset_extrapolate);
+    EXPECT_TRUE(base.contact.exclude_free);
+    EXPECT_EQ(base.contact_models, (std::vector<sensing::ContactFrame>{sensing::ContactFrame::kElastic,
+                                                                      sensing::ContactFrame::kElastic,
+                                                                      sensing::ContactFrame::kAuto}));
+  }
+  o.overrides = {"sensing.collision.jfd_onset_extrapolate=false", "sensing.collision.contact_exclude_free=false",
+                 "sensing.collision.contact_model=[base, world, normal]"};
+  {
+    const sensing::CollisionOptions d2 = experiments::detector_from_overrides(o);
+    EXPECT_FALSE(d2.jfd_onset_extrapolate);
+    EXPECT_FALSE(d2.contact.exclude_free);
+    EXPECT_EQ(d2.contact_models, (std::vector<sensing::ContactFrame>{sensing::ContactFrame::kBase,
+                                                                    sensing::ContactFrame::kWorld,
+                                                                    sensing::ContactFrame::kNormal}));
+  }
   o.overrides = {"sensing.collision.contact_onset_search_s=0.2", "sensing.collision.contact_onset_search_after_s=0.3",
                  "sensing.collision.jfd_onset_fraction=0.5"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.onset_search_s, 0.2);
@@ -233,11 +253,21 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kWorld);
   o.overrides = {"sensing.collision.contact_model=base"};
   EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, sensing::ContactFrame::kBase);
+  // Every model the sensing layer and `tendril analyze collision --contact-model` know.
+  for (const char* m : {"auto", "base", "world", "normal", "elastic"}) {
+    o.overrides = {std::string("sensing.collision.contact_model=") + m};
+    sensing::ContactFrame f{};
+    ASSERT_TRUE(sensing::contact_frame_from_name(m, f));
+    EXPECT_EQ(experiments::detector_from_overrides(o).contact.frame, f) << m;
+    EXPECT_TRUE(experiments::detector_from_overrides(o).contact_models.empty()) << m;  // one for all
+  }
   for (const char* bad : {"sensing.collision.cusum_drift=1.5", "sensing.collision.cusum_limit=-1",
                           "sensing.collision.contact_model=pinned", "sensing.collision.jfd.residual_fraction=1.5",
                           "sensing.collision.jfd.model=spring",
                           "sensing.collision.onset_explains_s=-1", "sensing.collision.locate_from_onset=2",
-                          "sensing.collision.contact_onset_search_s=2", "sensing.collision.jfd_onset_fraction=1"}) {
+                          "sensing.collision.contact_onset_search_s=2", "sensing.collision.jfd_onset_fraction=1",
+                          "sensing.collision.contact_model=[elastic, pinned, auto]",
+                          "sensing.collision.jfd_onset_extrapolate=maybe"}) {
     o.overrides = {bad};
     try {
       experiments::detector_from_overrides(o);
@@ -246,12 +276,14 @@ TEST(CollisionStatsExperiment, DetectorOverridesAreTheScenarioKeysOfTheMonitor) 
       EXPECT_NE(std::string(e.what()).find(std::string(bad).substr(18, 11)), std::string::npos) << e.what();
     }
   }
-  o.overrides = {"sensing.collision.cusum_limit=0"};
   o.trials = 1;
   o.quiet = true;
   o.write_files = false;
-  // contact-estimation takes the tracker's keys only
-  EXPECT_THROW(run_experiment("contact-estimation", o), InputError);
+  // contact-estimation takes the same keys (its detector is collision-stats'), and no others
+  for (const char* bad : {"controller.type=csc", "sensing.collision.contact_model=pinned"}) {
+    o.overrides = {bad};
+    EXPECT_THROW(run_experiment("contact-estimation", o), InputError) << bad;
+  }
 }
 
 TEST(ContactEstimationExperiment, OneTrialPerDiskGivesTheTableOfMeanSmdPerGuessedDisk) {

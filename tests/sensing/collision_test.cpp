@@ -4,7 +4,9 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <random>
+#include <string>
 
 #include "sensing_test_util.hpp"
 #include "tendril/kinematics/chain.hpp"
@@ -361,6 +363,8 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
   CollisionDetector window_start(robot, o);
   o.jfd_onset_fraction = 0.5;
   CollisionDetector onset(robot, o);
+  o.jfd_onset_extrapolate = true;  // the ramp through (t_f, 0.5 xi) and (t_1, xi) back to 0
+  CollisionDetector foot(robot, o);
   for (int i = 0; i < 400; ++i) {
     const double t = i * 0.005;
     VecX tau_lc = pose.tau_model;
@@ -370,6 +374,7 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
     tau_lc -= pose.JT_pinv * g;
     window_start.update_forces(t, pose.J, tau_lc, pose.tau_model);
     onset.update_forces(t, pose.J, tau_lc, pose.tau_model);
+    foot.update_forces(t, pose.J, tau_lc, pose.tau_model);
   }
   const SegmentCollision& a = window_start.segments()[1];
   const SegmentCollision& b = onset.segments()[1];
@@ -379,7 +384,26 @@ TEST(JointForceDeviation, TheOnsetOfASlowlyRisingForceIsWhereChiLeftTheQuietBand
   EXPECT_GE(b.jfd_onset_time, 0.45);  // 0.545 s
   EXPECT_LT(b.jfd_onset_time, 0.57);
   EXPECT_LT(b.jfd_onset_time, a.jfd_onset_time - 0.04);
+  // Extrapolated: t_0 = t_f - f / (1 - f) (t_1 - t_f) = 2 t_f - t_1 at f = 0.5, near the
+  // force's true start (0.5 s) on this linear ramp.
+  const SegmentCollision& c = foot.segments()[1];
+  ASSERT_TRUE(c.jfd_detected);
+  EXPECT_EQ(c.jfd_time, a.jfd_time);
+  EXPECT_DOUBLE_EQ(c.jfd_onset_time, 2.0 * b.jfd_onset_time - a.jfd_onset_time);
+  EXPECT_NEAR(c.jfd_onset_time, 0.5, 0.05);
+  EXPECT_LT(std::abs(c.jfd_onset_time - 0.5), std::abs(b.jfd_onset_time - 0.5));
   CollisionOptions bad;
+  bad.jfd_onset_extrapolate = true;  // needs the ramp's second point
+  EXPECT_THROW(CollisionDetector(robot, bad), InputError);
+  bad = CollisionOptions{};
+  bad.contact_models = {ContactFrame::kElastic, ContactFrame::kAuto};  // bajo3seg has 3 segments
+  try {
+    CollisionDetector d(robot, bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("contact_models has 2 entries"), std::string::npos) << e.what();
+  }
+  bad = CollisionOptions{};
   bad.jfd_onset_fraction = 1.0;
   EXPECT_THROW(CollisionDetector(robot, bad), InputError);
   bad = CollisionOptions{};

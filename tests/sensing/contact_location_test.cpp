@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -70,6 +72,26 @@ TEST(ContactLocation, FindsTheDiskOnNoiseFreeSyntheticDataOfEverySegment) {
       EXPECT_NEAR(s.estimate.sigma, c.sigma, 0.05 * L) << "segment " << k << " disk " << disk;
       EXPECT_GT(s.estimate.sigma_std, 0.0);
     }
+  }
+}
+
+TEST(ContactLocation, TheDetectorUsesEachSegmentsOwnContactModel) {
+  // CollisionOptions::contact_models: segment 2's contact is located with segment 2's entry,
+  // whatever contact.frame says.
+  const double L = length(1);
+  const SyntheticContact c{1, 2.4, 3 * L / 7.0};
+  const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
+  for (ContactFrame mine : {ContactFrame::kBase, ContactFrame::kElastic}) {
+    CollisionOptions o;
+    o.smd.tracker = TrackerErrorModel{0.0, 0.0, 0.0, 0.0};
+    o.contact.frame = ContactFrame::kWorld;  // overridden per segment
+    const ContactFrame other = mine == ContactFrame::kBase ? ContactFrame::kElastic : ContactFrame::kBase;
+    o.contact_models = {other, mine, other};
+    CollisionDetector det(test::bajo3seg(), o);
+    test::feed(det, run);
+    const SegmentCollision& s = det.segments()[1];
+    ASSERT_TRUE(s.located && s.estimate.valid) << contact_frame_name(mine);
+    EXPECT_EQ(s.estimate.frame, mine);
   }
 }
 
@@ -191,6 +213,49 @@ TEST(ContactLocation, WorldFixedModelDataWithAMovingBaseGiveTheExactDiskAndSigma
       estimate_contact_location(L, 7, at, window, a2, e2);
       EXPECT_GT(e2.mean_smd_min, 1e-4) << what;  // the base-frame model cannot explain it
     }
+  }
+}
+
+TEST(ContactLocation, ExcludeFreeKeepsD0InTheTableButNotInTheEstimate) {
+  // Data of the free segment (sigma = 0): the reference's Algorithm 5 picks d0; with
+  // exclude_free (the detector already classified the segment in contact) the estimate is the
+  // best of d1 ... dN, with the same table, for each model and for the instant's search.
+  const double L = 0.049;
+  const ContactSample at = contact_instant();
+  std::vector<ContactSample> window;
+  for (int i = 0; i < 63; ++i) {
+    ContactSample s = moving_sample(0.008 * i);
+    s.r_sensed = contact_model_isa(L, 0.0, at, s, ContactFrame::kBase);
+    window.push_back(s);
+  }
+  for (ContactFrame frame : {ContactFrame::kAuto, ContactFrame::kBase, ContactFrame::kElastic}) {
+    const std::string what = contact_frame_name(frame);
+    ContactLocationOptions o;
+    o.frame = frame;
+    ContactEstimate with_d0, without_d0;
+    estimate_contact_location(L, 7, at, window, o, with_d0);
+    o.exclude_free = true;
+    estimate_contact_location(L, 7, at, window, o, without_d0);
+    ASSERT_TRUE(with_d0.valid && without_d0.valid) << what;
+    EXPECT_EQ(with_d0.disk, 0) << what;
+    EXPECT_LT(with_d0.mean_smd_min, 1e-9) << what;
+    EXPECT_GE(without_d0.disk, 1) << what;
+    EXPECT_EQ(without_d0.mean_smd[0], with_d0.mean_smd[0]) << what;  // d0 stays in the table
+    double best = std::numeric_limits<double>::infinity();
+    for (int j = 1; j <= 7; ++j) best = std::min(best, without_d0.mean_smd[static_cast<size_t>(j)]);
+    EXPECT_EQ(without_d0.mean_smd[static_cast<size_t>(without_d0.disk)], best) << what;
+    EXPECT_GT(best, 1e-5) << what;  // no contact disk explains free motion
+    // The refinement keeps to the bracket of the discrete minimum, which for d1 reaches down to
+    // sigma = 0: a contact at the base disk is still a contact.
+    EXPECT_GE(without_d0.sigma, L * (without_d0.disk - 1) / 7.0 - 1e-12) << what;
+    EXPECT_LE(without_d0.sigma, L * (without_d0.disk + 1) / 7.0 + 1e-12) << what;
+    EXPECT_LE(without_d0.mean_smd_min, best) << what;
+    // The instant's search: two candidates, d0 no candidate in either.
+    const ContactSample onsets[2] = {at, window[4]};
+    ContactEstimate searched;
+    estimate_contact_location_and_instant(L, 7, onsets, window, o, searched);
+    ASSERT_TRUE(searched.valid) << what;
+    EXPECT_GE(searched.disk, 1) << what;
   }
 }
 

@@ -243,7 +243,16 @@ struct CollisionSpec {
   /// of xi (sensing::CollisionOptions::jfd_onset_fraction); 0: the JFD window's start.
   double jfd_onset_fraction = 0.0;
   bool locate = true;               ///< Algorithm 5 on segments in contact
-  std::string contact_model = "auto";  ///< Algorithm 5's contact model: auto | base | world | normal
+  std::string contact_model = "auto";  ///< Algorithm 5's contact model: auto | base | world | normal | elastic
+  /// One contact model per segment (chain order; `contact_model: [elastic, elastic, auto]`);
+  /// empty: contact_model on every segment (sensing::CollisionOptions::contact_models).
+  std::vector<std::string> contact_models;
+  /// Algorithm 5 leaves d0, the free segment, out of the estimate on a segment in contact
+  /// (sensing::ContactLocationOptions::exclude_free).
+  bool contact_exclude_free = false;
+  /// The JFD's onset extrapolated along its ramp, and the earlier of it and the SMD's as
+  /// Algorithm 5's instant (sensing::CollisionOptions::jfd_onset_extrapolate).
+  bool jfd_onset_extrapolate = false;
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
   double rearm_s = 0.0;

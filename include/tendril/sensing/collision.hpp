@@ -102,6 +102,17 @@ struct CollisionOptions {
   /// force deviation began to rise), rather than the first sample of the JFD's Q-window
   /// (0: the Q-window's start).
   double jfd_onset_fraction = 0.0;
+  /// With jfd_onset_fraction f > 0: the JFD's onset is extrapolated along its ramp to where chi
+  /// was 0, t_0 = t_f - f / (1 - f) (t_1 - t_f), from the instants t_f (chi last at f xi) and
+  /// t_1 (the Q-window's first sample above xi); and Algorithm 5's instant is the earlier of the
+  /// SMD's (locate_from_onset) and this one when both detectors fired by the time it runs. A
+  /// slowly loaded contact crosses the SMD's threshold late, the load cells often see its ramp
+  /// earlier (docs/collision-experiments.md). false: the instant of the last sample at f xi.
+  bool jfd_onset_extrapolate = false;
+  /// Algorithm 5's contact model per segment (chain order); empty: contact.frame on every
+  /// segment. A contact on a segment whose proximal segments yield to it follows kElastic, one
+  /// on the distal segment of bajo3seg is told apart better by kAuto (docs/collision-experiments.md).
+  std::vector<ContactFrame> contact_models;
   bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
   int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
   bool is_valid(std::string* why) const;
@@ -115,7 +126,8 @@ struct SegmentCollision {
   long smd_onset_index = 0;               ///< SMD history sample where its CUSUM last left 0
   double onset_time = 0.0;                ///< instant of smd_onset_index [s] (SMD detected)
   /// Where the JFD's deviation began (JFD detected): the last force sample with
-  /// chi <= jfd_onset_fraction xi, or the Q-window's start when that fraction is 0 [s].
+  /// chi <= jfd_onset_fraction xi (extrapolated to chi = 0 with jfd_onset_extrapolate), or the
+  /// Q-window's start when that fraction is 0 [s].
   double jfd_onset_time = 0.0;
   bool collision = false;                 ///< the combined detector fired
   double time = 0.0;                      ///< when [s]

@@ -108,6 +108,10 @@ struct ContactLocationOptions {
   double onset_search_after_s = 0.0;
   double onset_step_s = 0.1;  ///< spacing of the candidate instants [s]
   int onset_stride = 8;       ///< the instant's search uses every onset_stride-th window sample
+  /// d0 (the free segment) stays in the table but is not a candidate for the estimate: the
+  /// caller already knows the segment is in contact (CollisionDetector runs Algorithm 5 only on
+  /// segments classified kContact). false: the reference's Algorithm 5, d0 included.
+  bool exclude_free = false;
   bool is_valid(std::string* why) const;
 };
 

@@ -249,6 +249,25 @@ bool add_contact_on_plant(const model::Robot& robot, std::mt19937_64& rng, int s
   return false;
 }
 
+namespace {
+
+// The scenario every collision trial's tracker and detector come from, before the overrides:
+// bajo3seg with Algorithm 5 set up as measured on collision-stats (docs/collision-experiments.md,
+// "Segment 2's location: the elastic model, d0 left out, the JFD's ramp"): the elastic contact
+// model on segments 1 and 2, both models on segment 3, d0 left out of the estimate and the
+// instant the earlier of the SMD's onset and the foot of the JFD's ramp.
+constexpr const char* kCollisionTrialScenario =
+    "name: collision-trial\n"
+    "robot: bajo3seg\n"
+    "sensing:\n"
+    "  collision:\n"
+    "    contact_model: [elastic, elastic, auto]\n"
+    "    contact_exclude_free: true\n"
+    "    jfd_onset_fraction: 0.5\n"
+    "    jfd_onset_extrapolate: true\n";
+
+}  // namespace
+
 sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys) {
   for (const std::string& o : options.overrides) {
     if (o.rfind("plant.tracker.", 0) != 0 && !(detector_keys && o.rfind("sensing.collision.", 0) == 0)) {
@@ -257,7 +276,7 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, boo
                        " overrides (SI units)");
     }
   }
-  const Scenario sc = load_scenario_yaml("name: collision-trial\nrobot: bajo3seg\n", "collision trial", ".",
+  const Scenario sc = load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".",
                                          options.overrides);
   const TrackerSpec& t = sc.plant.tracker;
   if (!t.enabled) throw InputError("--set plant.tracker.enabled: the collision experiments need the tracker");
@@ -275,7 +294,7 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, boo
 
 sensing::CollisionOptions detector_from_overrides(const ExperimentOptions& options) {
   tracker_from_overrides(options, true);  // the keys' check
-  const Scenario sc = load_scenario_yaml("name: collision-trial\nrobot: bajo3seg\n", "collision trial", ".",
+  const Scenario sc = load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".",
                                          options.overrides);
   return collision_options(sc);
 }

@@ -28,20 +28,10 @@ std::string disk_name(int j) {
 
 ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   const model::Robot robot = model::builtin_robot("bajo3seg");
-  // sensing.collision.contact_model selects Algorithm 5's contact model (as in a scenario); the
-  // other overrides are the tracker's.
-  ExperimentOptions tracker_keys = options;
-  tracker_keys.overrides.clear();
-  sensing::ContactFrame contact_model = sensing::ContactFrame::kAuto;
-  for (const std::string& o : options.overrides) {
-    const std::string key = "sensing.collision.contact_model=";
-    if (o.rfind(key, 0) != 0) {
-      tracker_keys.overrides.push_back(o);
-    } else if (!sensing::contact_frame_from_name(o.substr(key.size()), contact_model)) {
-      throw InputError("--set " + o + ": unknown contact model (auto, base, world, normal, elastic)");
-    }
-  }
-  const sim::TrackerOptions tracker = tracker_from_overrides(tracker_keys);
+  // The detector of collision-stats: the collision-trial scenario with the overrides
+  // (plant.tracker.*, sensing.collision.*), e.g. sensing.collision.contact_model=base.
+  const sim::TrackerOptions tracker = tracker_from_overrides(options, true);
+  const sensing::CollisionOptions detector = detector_from_overrides(options);
   const int nseg = static_cast<int>(robot.segment_stages().size());
   const int n = options.trials;
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -68,8 +58,7 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         spec.tracker = tracker;
         spec.tracker.installation_seed = rng();
         spec.seed = rng();
-        spec.detector.smd.tracker = tracker_error_model(tracker);
-        spec.detector.contact.frame = contact_model;
+        spec.detector = detector;
         const double sigma = L * d / intervals;
         place_single_contact(robot, rng, k, sigma, 1.8, 3.2, spec, TrialWindow::kWholeMotion);
         const CollisionTrialOutcome o = run_collision_trial(robot, spec);
