@@ -411,37 +411,42 @@ TEST(ContactLocation, AutoGivesTheKeptModelsEstimateExactly) {
   for (ContactFrame data : {ContactFrame::kBase, ContactFrame::kElastic}) {
     for (bool moving : {false, true}) {
       for (double frac : {0.3, 0.6}) {
-        const std::string what =
-            std::string(contact_frame_name(data)) + (moving ? " moving " : " at rest ") + std::to_string(frac);
-        ContactSample at = contact_instant();
-        if (!moving) {
-          at.v_MB = at.w_MB = Vec3::Zero();
-        }
-        std::vector<ContactSample> window;
-        for (int i = 0; i < 50; ++i) {
-          ContactSample s = moving_sample(0.008 * i);
-          if (!moving) {
-            s.R_MB = at.R_MB;
-            s.p_MB = at.p_MB;
-            s.v_MB = s.w_MB = Vec3::Zero();
+        for (bool exclude_free : {false, true}) {  // also with d0 left out of the estimate
+          const std::string what = std::string(contact_frame_name(data)) +
+                                   (moving ? " moving " : " at rest ") + std::to_string(frac) +
+                                   (exclude_free ? " without d0" : "");
+          ContactSample at = contact_instant();
+          if (!moving) { at.v_MB = at.w_MB = Vec3::Zero(); }
+          std::vector<ContactSample> window;
+          for (int i = 0; i < 50; ++i) {
+            ContactSample s = moving_sample(0.008 * i);
+            if (!moving) {
+              s.R_MB = at.R_MB;
+              s.p_MB = at.p_MB;
+              s.v_MB = s.w_MB = Vec3::Zero();
+            }
+            s.r_sensed =
+                contact_model_isa(L, frac * L, at, s, data) +
+                Vec3(2e-5 * std::sin(1.3 * i), 2e-5 * std::cos(0.7 * i), 3e-5 * std::sin(0.3 * i));
+            window.push_back(s);
           }
-          s.r_sensed = contact_model_isa(L, frac * L, at, s, data) +
-                       Vec3(2e-5 * std::sin(1.3 * i), 2e-5 * std::cos(0.7 * i), 3e-5 * std::sin(0.3 * i));
-          window.push_back(s);
-        }
-        ContactLocationOptions o;
-        ContactEstimate automatic, alone;
-        estimate_contact_location(L, 7, at, window, o, automatic);
-        ASSERT_TRUE(automatic.valid) << what;
-        EXPECT_EQ(automatic.frame, data) << what;  // both branches of kAuto are exercised
-        o.frame = automatic.frame;
-        estimate_contact_location(L, 7, at, window, o, alone);
-        EXPECT_EQ(automatic.disk, alone.disk) << what;
-        EXPECT_EQ(automatic.sigma, alone.sigma) << what;
-        EXPECT_EQ(automatic.sigma_std, alone.sigma_std) << what;
-        EXPECT_EQ(automatic.mean_smd_min, alone.mean_smd_min) << what;
-        for (int j = 0; j <= 7; ++j) {
-          EXPECT_EQ(automatic.mean_smd[static_cast<size_t>(j)], alone.mean_smd[static_cast<size_t>(j)]) << what << " " << j;
+          ContactLocationOptions o;
+          o.exclude_free = exclude_free;
+          ContactEstimate automatic, alone;
+          estimate_contact_location(L, 7, at, window, o, automatic);
+          ASSERT_TRUE(automatic.valid) << what;
+          EXPECT_EQ(automatic.frame, data) << what;  // both branches of kAuto are exercised
+          o.frame = automatic.frame;
+          estimate_contact_location(L, 7, at, window, o, alone);
+          EXPECT_EQ(automatic.disk, alone.disk) << what;
+          EXPECT_EQ(automatic.sigma, alone.sigma) << what;
+          EXPECT_EQ(automatic.sigma_std, alone.sigma_std) << what;
+          EXPECT_EQ(automatic.mean_smd_min, alone.mean_smd_min) << what;
+          for (int j = 0; j <= 7; ++j) {
+            EXPECT_EQ(automatic.mean_smd[static_cast<size_t>(j)],
+                      alone.mean_smd[static_cast<size_t>(j)])
+                << what << " " << j;
+          }
         }
       }
     }
