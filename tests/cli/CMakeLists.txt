@@ -6,7 +6,7 @@ endif()
 find_package(nlohmann_json 3.11 REQUIRED)
 
 add_executable(cli_test cli_test.cpp)
-target_link_libraries(cli_test PRIVATE tendril::model nlohmann_json::nlohmann_json
+target_link_libraries(cli_test PRIVATE tendril::model tendril::sensing nlohmann_json::nlohmann_json
   GTest::gtest GTest::gtest_main)
 target_compile_definitions(cli_test PRIVATE TENDRIL_BINARY="$<TARGET_FILE:tendril>"
   TENDRIL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

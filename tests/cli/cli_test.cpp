@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "tendril/model/loader.hpp"
+#include "tendril/sensing/collision_log.hpp"
+#include "tendril/sensing/synthetic.hpp"
 
 namespace {
 
@@ -217,6 +219,40 @@ TEST(CliAnalyze, PerSegmentContactModelsMustMatchTheRobotsSegments) {
                    "elastic,elastic,auto", "--exclude-free", "--jfd-onset-fraction", "0.5", "--jfd-extrapolate"});
   expect_input_error(r);
   EXPECT_NE(r.err.find("no_such_log_xyz.csv"), std::string::npos) << r.err;
+}
+
+TEST(CliAnalyze, EachSegmentIsLocatedWithItsOwnContactModel) {
+  // A log of the Ch. IV motion (exact poses) with a contact on segment 2 at d3: the estimate's
+  // JSON names the model given for segment 2, whatever the others are.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  tendril::VecX a, b;
+  tendril::sensing::chapter4_trajectory(a, b);
+  const double L = robot.stage(robot.segment_stages()[1]).segment.length;
+  const tendril::sensing::SyntheticContact contact{1, 2.4, 3.0 * L / 7.0};
+  const tendril::sensing::SyntheticRun run = tendril::sensing::synthetic_run(robot, a, b, 5.0, 125.0, {&contact, 1}, nullptr);
+  tendril::sensing::CollisionLog log;
+  log.t = run.t;
+  log.psi = run.psi;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    log.base.push_back(run.base[i][0]);
+    log.end.push_back(run.end[i]);
+  }
+  const std::string path = "/tmp/tendril_cli_test_models.csv";
+  {
+    std::ofstream out(path);
+    tendril::sensing::write_collision_log(robot, log, out);
+  }
+  for (const std::string models : {"elastic,base,elastic", "base,elastic,base"}) {
+    const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--exclude-free",
+                                  "--contact-model", models});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Json j = parse_json(r);
+    const Json& seg2 = j.at("segments").at(1);
+    ASSERT_TRUE(seg2.at("contact").is_object()) << r.out;
+    EXPECT_EQ(seg2.at("contact").at("model"), models == "elastic,base,elastic" ? "base" : "elastic") << models;
+    EXPECT_GE(seg2.at("contact").at("disk").get<int>(), 1) << models;
+  }
+  std::remove(path.c_str());
 }
 
 TEST(CliFk, UnknownRobotIsBadInputNamingIt) {
