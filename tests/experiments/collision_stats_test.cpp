@@ -165,6 +165,8 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   EXPECT_TRUE(r.metrics.count("latency_s.p95"));
   EXPECT_TRUE(r.metrics.count("dual_discrimination_rate"));
   EXPECT_EQ(metric(r, "pre_contact_alarms"), 0.0);
+  EXPECT_EQ(metric(r, "trials_invalid.plant_failure"), 0.0);
+  EXPECT_GE(metric(r, "plant_failure_trials"), metric(r, "trials_invalid.plant_failure"));
   EXPECT_EQ(r.rows.size(), 2u * 5u);
   // Every valid contact trial records how hard the plant's body pressed on the rod.
   int valid_contacts = 0;
@@ -182,6 +184,29 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
     EXPECT_LT(force, 1000.0) << kind;  // grams-force: a rod contact of a few newtons at most
   }
   EXPECT_GT(valid_contacts, 0);
+}
+
+TEST(CollisionStatsExperiment, APlantThatFailedBeforeTheContactLeavesTheTouchInstantUnknown) {
+  // Seed 3's segment-1 trial 8: the plant's statics did not converge from 3.41 s to 3.75 s while
+  // the body pressed on the rod, and reported the contact only at 3.75 s; the detections at
+  // 3.47 s were not before the touch. Such trials are left out, the others kept.
+  experiments::CollisionTrialOutcome o;
+  o.segments.resize(3);
+  EXPECT_FALSE(experiments::plant_failed_before_contact(o, {0}));  // no failure
+  o.plant_failures = 335;
+  o.first_failure_time = 3.41;
+  o.segments[0].touched = true;
+  o.segments[0].contact_time = 3.748;
+  EXPECT_TRUE(experiments::plant_failed_before_contact(o, {0}));
+  o.first_failure_time = 4.2;  // after the touch: its instant is known
+  EXPECT_FALSE(experiments::plant_failed_before_contact(o, {0}));
+  // A dual trial: the second segment's touch came after the failure, or never.
+  EXPECT_TRUE(experiments::plant_failed_before_contact(o, {0, 2}));  // segment 3 never touched
+  o.segments[2].touched = true;
+  o.segments[2].contact_time = 4.5;
+  EXPECT_TRUE(experiments::plant_failed_before_contact(o, {0, 2}));
+  o.segments[2].contact_time = 4.1;
+  EXPECT_FALSE(experiments::plant_failed_before_contact(o, {0, 2}));
 }
 
 TEST(CollisionStatsExperiment, RejectsOverridesOtherThanTheTracker) {

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -50,8 +52,25 @@ struct CollisionTrialOutcome {
   std::vector<sensing::CollisionEvent> events;
   int first_touched = -1;         ///< segment touched first (-1: none)
   double first_contact_time = 0.0;
-  int plant_failures = 0;
+  int plant_failures = 0;         ///< plant steps whose equilibrium did not converge
+  /// The first of them [s] (infinity: none). While the plant's statics do not converge it reports
+  /// no contact, so a contact trial whose plant failed before its first reported contact has no
+  /// known touch instant.
+  double first_failure_time = std::numeric_limits<double>::infinity();
 };
+
+/// The plant's statics failed to converge before the first reported contact of any of
+/// `segments` (or one of them was never touched): while the statics do not converge the plant
+/// reports no contact, so that touch instant is unknown (collision-stats leaves such contact
+/// trials out: trials_invalid.plant_failure).
+inline bool plant_failed_before_contact(const CollisionTrialOutcome& o, std::initializer_list<int> segments) {
+  if (o.plant_failures == 0) return false;
+  for (int k : segments) {
+    const CollisionTrialOutcome::Segment& s = o.segments.at(static_cast<size_t>(k));
+    if (!s.touched || o.first_failure_time <= s.contact_time) return true;
+  }
+  return false;
+}
 
 /// Called after every plant step with the instant and the equilibrium (ground truth).
 using PlantObserver = std::function<void(double t, const sim::StaticsResult& eq)>;

@@ -107,7 +107,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   };
 
   // Free motion: the whole perturbed Ch. IV trajectory, no obstacle.
-  int false_positives = 0;
+  int false_positives = 0, plant_failure_trials = 0, invalid_plant = 0;
   double max_ratio = 0.0, max_cusum = 0.0, max_jfd_ratio = 0.0;
   for (int i = 0; i < n; ++i) {
     progress("free-motion", i);
@@ -125,7 +125,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       cusum = std::max(cusum, s.max_cusum);
       jfd_ratio = std::max(jfd_ratio, s.max_jfd_ratio);
     }
-    false_positives += fp;
+    false_positives += fp;  // counted whatever the plant did: a failure is no excuse for an alarm
+    plant_failure_trials += o.plant_failures > 0;
     max_ratio = std::max(max_ratio, ratio);
     max_cusum = std::max(max_cusum, cusum);
     max_jfd_ratio = std::max(max_jfd_ratio, jfd_ratio);
@@ -135,7 +136,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
                            .add("detections", detections_text(robot, o))
                            .add("max_mu_over_epsilon", ratio)
                            .add("max_cusum", cusum)
-                           .add("max_jfd_over_xi", jfd_ratio));
+                           .add("max_jfd_over_xi", jfd_ratio)
+                           .add("plant_failures", static_cast<double>(o.plant_failures)));
   }
   res.metrics["false_positive_rate"] = n > 0 ? static_cast<double>(false_positives) / n : kNaN;
   res.metrics["free.max_mu_over_epsilon"] = max_ratio;
@@ -177,6 +179,15 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       ExperimentRow row;
       row.add("kind", seg_name(k)).add("trial", static_cast<double>(i)).add("planned_time_s", t_c);
       row.add("first_touched", o.first_touched >= 0 ? seg_name(o.first_touched) : std::string("none"));
+      row.add("plant_failures", static_cast<double>(o.plant_failures));
+      plant_failure_trials += o.plant_failures > 0;
+      if (o.plant_failures > 0) row.add("first_failure_s", o.first_failure_time);
+      if (plant_failed_before_contact(o, {k})) {
+        ++invalid_plant;
+        row.add("detections", detections_text(robot, o));
+        res.rows.push_back(row.add("valid", 0.0));
+        continue;
+      }
       for (int j = 0; j < nseg; ++j) {
         const auto& sj = o.segments[static_cast<size_t>(j)];
         if (sj.detection.collision && (!sj.touched || sj.detection.time < sj.contact_time) &&
@@ -300,7 +311,12 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const auto& sa = o.segments[static_cast<size_t>(a)];
     const auto& sb = o.segments[static_cast<size_t>(b)];
     row.add("detections", detections_text(robot, o));
-    if (!sa.touched || !sb.touched || o.first_touched != a) {
+    row.add("plant_failures", static_cast<double>(o.plant_failures));
+    plant_failure_trials += o.plant_failures > 0;
+    if (o.plant_failures > 0) row.add("first_failure_s", o.first_failure_time);
+    const bool failed = plant_failed_before_contact(o, {a, b});  // either touch instant unknown
+    invalid_plant += failed;
+    if (failed || !sa.touched || !sb.touched || o.first_touched != a) {
       res.rows.push_back(row.add("valid", 0.0));
       continue;
     }
@@ -321,6 +337,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   res.metrics["dual_discrimination_rate.proximal_first"] =
       disc_dual > 0 ? static_cast<double>(disc_dual_ok) / disc_dual : kNaN;
   res.metrics["trials_valid.dual"] = disc_dual;
+  // Trials whose plant failed to converge at some step, and contact trials left out for it.
+  res.metrics["plant_failure_trials"] = plant_failure_trials;
+  res.metrics["trials_invalid.plant_failure"] = invalid_plant;
 
   add_check(res, "false_positive_rate", "<=", 0.0);
   for (int k = 0; k < nseg; ++k) {
