@@ -17,6 +17,14 @@ long samples_in(double seconds, double rate_hz) {
   return static_cast<long>(std::floor(seconds * rate_hz + 0.5 + 1e-9));
 }
 
+/// The first SMD history sample at or after t [s], searched back from the newest but no further
+/// than `floor`.
+long first_sample_from(const SegmentSmd& smd, double t, long floor) {
+  long i = smd.state().samples - 1;
+  while (i > floor && smd.history(i - 1).t >= t) --i;
+  return i;
+}
+
 }  // namespace
 
 const char* combination_name(DetectorCombination c) {
@@ -309,9 +317,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   const bool from_onset = options_.locate_from_onset && smd_rising(k);
   long start = from_onset ? (c.smd_detected ? c.smd_onset_index : smd_onset(k)) : c.smd_window_index;
   if (!c.smd_detected && !from_onset) {
-    const double t0 = c.jfd_onset_time;
-    start = s.samples - 1;
-    while (start > 0 && start > s.samples - kSmdHistory + 1 && smd.history(start - 1).t >= t0) --start;
+    start = first_sample_from(smd, c.jfd_onset_time, std::max(0L, s.samples - kSmdHistory + 1));
   }
   const long oldest = std::max(0L, s.samples - kSmdHistory);
   start = std::max(start, oldest);
@@ -337,9 +343,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   long contact = std::max(oldest, start + std::lround((0.5 - f) * static_cast<double>(N - 1)));
   if (options_.jfd_onset_extrapolate && from_onset && c.jfd_detected) {
     // The earlier of the SMD's onset and the JFD's extrapolated one.
-    long r = s.samples - 1;
-    while (r > oldest && smd.history(r - 1).t >= c.jfd_onset_time) --r;
-    contact = std::min(contact, r);
+    contact = std::min(contact, first_sample_from(smd, c.jfd_onset_time, oldest));
   }
   // Candidate instants of the joint search (contact.onset_search_s, onset_search_after_s): the
   // window starts half a filter window after the latest, so that it holds no pre-contact data

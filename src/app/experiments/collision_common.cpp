@@ -364,7 +364,10 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
     plant.step(dt);
     plant.read(t + dt, dt);
     const sim::StaticsResult& eq = plant.equilibrium();
-    if (!eq.converged && out.plant_failures++ == 0) out.first_failure_time = t + dt;
+    if (!eq.converged) {
+      if (out.plant_failures == 0) out.first_failure_time = t + dt;
+      ++out.plant_failures;
+    }
     if (observer) observer(t + dt, eq);
     for (const sim::ContactResult& c : eq.contacts) {
       if (c.stage < 0) continue;

@@ -108,6 +108,13 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
 
   // Free motion: the whole perturbed Ch. IV trajectory, no obstacle.
   int false_positives = 0, plant_failure_trials = 0, invalid_plant = 0;
+  // Every trial's row says whether (and from when) the plant's statics failed to converge.
+  auto note_plant = [&plant_failure_trials](const CollisionTrialOutcome& o, ExperimentRow& row) {
+    row.add("plant_failures", static_cast<double>(o.plant_failures));
+    if (o.plant_failures == 0) return;
+    ++plant_failure_trials;
+    row.add("first_failure_s", o.first_failure_time);
+  };
   double max_ratio = 0.0, max_cusum = 0.0, max_jfd_ratio = 0.0;
   for (int i = 0; i < n; ++i) {
     progress("free-motion", i);
@@ -126,18 +133,18 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       jfd_ratio = std::max(jfd_ratio, s.max_jfd_ratio);
     }
     false_positives += fp;  // counted whatever the plant did: a failure is no excuse for an alarm
-    plant_failure_trials += o.plant_failures > 0;
     max_ratio = std::max(max_ratio, ratio);
     max_cusum = std::max(max_cusum, cusum);
     max_jfd_ratio = std::max(max_jfd_ratio, jfd_ratio);
-    res.rows.push_back(ExperimentRow()
-                           .add("kind", "free")
-                           .add("trial", static_cast<double>(i))
-                           .add("detections", detections_text(robot, o))
-                           .add("max_mu_over_epsilon", ratio)
-                           .add("max_cusum", cusum)
-                           .add("max_jfd_over_xi", jfd_ratio)
-                           .add("plant_failures", static_cast<double>(o.plant_failures)));
+    ExperimentRow row;
+    row.add("kind", "free")
+        .add("trial", static_cast<double>(i))
+        .add("detections", detections_text(robot, o))
+        .add("max_mu_over_epsilon", ratio)
+        .add("max_cusum", cusum)
+        .add("max_jfd_over_xi", jfd_ratio);
+    note_plant(o, row);
+    res.rows.push_back(row);
   }
   res.metrics["false_positive_rate"] = n > 0 ? static_cast<double>(false_positives) / n : kNaN;
   res.metrics["free.max_mu_over_epsilon"] = max_ratio;
@@ -179,9 +186,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       ExperimentRow row;
       row.add("kind", seg_name(k)).add("trial", static_cast<double>(i)).add("planned_time_s", t_c);
       row.add("first_touched", o.first_touched >= 0 ? seg_name(o.first_touched) : std::string("none"));
-      row.add("plant_failures", static_cast<double>(o.plant_failures));
-      plant_failure_trials += o.plant_failures > 0;
-      if (o.plant_failures > 0) row.add("first_failure_s", o.first_failure_time);
+      note_plant(o, row);
       if (plant_failed_before_contact(o, {k})) {
         ++invalid_plant;
         row.add("detections", detections_text(robot, o));
@@ -311,9 +316,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     const auto& sa = o.segments[static_cast<size_t>(a)];
     const auto& sb = o.segments[static_cast<size_t>(b)];
     row.add("detections", detections_text(robot, o));
-    row.add("plant_failures", static_cast<double>(o.plant_failures));
-    plant_failure_trials += o.plant_failures > 0;
-    if (o.plant_failures > 0) row.add("first_failure_s", o.first_failure_time);
+    note_plant(o, row);
     const bool failed = plant_failed_before_contact(o, {a, b});  // either touch instant unknown
     invalid_plant += failed;
     if (failed || !sa.touched || !sb.touched || o.first_touched != a) {
