@@ -1083,41 +1083,38 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
     }
     ++k;
   }
-  // New contacts: local minima of the gap at the nodes deeper than the tolerance and away
-  // from the contacts already held on that obstacle.
-  const int nn = static_cast<int>(result_.nodes.size());
+  // New contacts: the deepest point of each obstacle along the centreline (searched between
+  // the nodes, so a rod across a cell is found when it first touches), deeper than the
+  // tolerance and away from the contacts already held on that obstacle.
   for (size_t o = 0; o < in.obstacles->size(); ++o) {
     const Obstacle& ob = (*in.obstacles)[o];
     double best = -options_.contact_tolerance;
-    int best_node = -1;
-    double g_prev = 0.0, g_cur = 0.0;
-    Vec3 nrm;
-    for (int j = 0; j < nn; ++j) {
-      const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[static_cast<size_t>(j)])];
-      const double rho = segments_[static_cast<size_t>(seg)].body_radius;
-      const double g = obstacle_gap(ob, result_.nodes[static_cast<size_t>(j)].p, rho, nrm);
-      (void)g_prev;
-      (void)g_cur;
-      if (!(g < best)) continue;
-      const double sj = result_.node_s[static_cast<size_t>(j)];
-      bool near = false;
-      for (int k = 0; k < state_.num_contacts; ++k) {
-        if (state_.contact_obstacle[static_cast<size_t>(k)] != static_cast<int>(o)) continue;
-        const double sk = state_.x[contact_slot(k) + 1] * ls;
-        const double h = segments_[static_cast<size_t>(seg)].h;
-        if (std::abs(sk - sj) < 3.0 * h) near = true;
+    double best_s = kNaN;
+    for (size_t seg = 0; seg < segments_.size(); ++seg) {
+      const SegmentLayout& sg = segments_[seg];
+      for (int j = 0; j < sg.steps; ++j) {
+        double s_at = 0.0;
+        const double g = cell_min_gap(ob, static_cast<int>(seg), j, s_at);
+        if (!(g < best)) continue;
+        bool near = false;
+        for (int k = 0; k < state_.num_contacts; ++k) {
+          if (state_.contact_obstacle[static_cast<size_t>(k)] != static_cast<int>(o)) continue;
+          const double sk = state_.x[contact_slot(k) + 1] * ls;
+          if (std::abs(sk - s_at) < 3.0 * sg.h) near = true;
+        }
+        if (near) continue;
+        best = g;
+        best_s = s_at;
       }
-      if (near) continue;
-      best = g;
-      best_node = j;
     }
-    if (best_node >= 0 && state_.num_contacts < kMaxContacts) {
+    const bool found = !std::isnan(best_s);
+    if (found && state_.num_contacts < kMaxContacts) {
       const int k = state_.num_contacts++;
       state_.contact_obstacle[static_cast<size_t>(k)] = static_cast<int>(o);
       state_.contact_pin[static_cast<size_t>(k)] = kNaN;
       const int slot = contact_slot(k);
       state_.x[slot] = 0.0;
-      state_.x[slot + 1] = result_.node_s[static_cast<size_t>(best_node)] / ls;
+      state_.x[slot + 1] = best_s / ls;
       state_.x[slot + 2] = state_.x[slot + 3] = 0.0;
       // A new contact is found without friction; its friction acts from the next solve on.
       state_.contact_friction[static_cast<size_t>(k)] = kContactFrictionless;
@@ -1418,16 +1415,86 @@ const StaticsResult& StaticsSolver::solve_cold(const StaticsInput& in) {
   return result_;
 }
 
+double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s_at) const {
+  const SegmentLayout& sg = segments_[static_cast<size_t>(seg)];
+  const auto i0 = static_cast<size_t>(sg.node_offset + j), i1 = i0 + 1;
+  const double rho = sg.body_radius;
+  const double s0 = result_.node_s[i0], h = result_.node_s[i1] - s0;
+  Vec3 nrm;
+  const double g0 = obstacle_gap(ob, result_.nodes[i0].p, rho, nrm);
+  const double g1 = obstacle_gap(ob, result_.nodes[i1].p, rho, nrm);
+  s_at = g1 < g0 ? s0 + h : s0;
+  double g_min = std::min(g0, g1);
+  // The gap is 1-Lipschitz in the point and the cell's points lie within about h of both ends:
+  // a cell whose ends are both clear by more than its length has no point in contact.
+  if (!(std::isfinite(g0) && std::isfinite(g1)) || 0.5 * (g0 + g1 - 1.5 * h) > 0.0) return g_min;
+  // The centreline in the cell: the cubic Hermite curve of the end points and tangents R v
+  // (dp/ds), accurate to the RK4 step's order; sampled, then refined by golden section.
+  const Vec3& p0 = result_.nodes[i0].p;
+  const Vec3& p1 = result_.nodes[i1].p;
+  const Vec3 m0 = h * (result_.nodes[i0].R * result_.strain[i0]);
+  const Vec3 m1 = h * (result_.nodes[i1].R * result_.strain[i1]);
+  auto gap_at = [&](double a) {
+    const double a2 = a * a, a3 = a2 * a;
+    const Vec3 p = (2.0 * a3 - 3.0 * a2 + 1.0) * p0 + (a3 - 2.0 * a2 + a) * m0 + (3.0 * a2 - 2.0 * a3) * p1 +
+                   (a3 - a2) * m1;
+    Vec3 n;
+    const double g = obstacle_gap(ob, p, rho, n);
+    return std::isfinite(g) ? g : 1.0;
+  };
+  constexpr int kSamples = 8;
+  int i_best = 0;
+  double g_best = g0;
+  for (int i = 1; i <= kSamples; ++i) {
+    const double g = i == kSamples ? g1 : gap_at(static_cast<double>(i) / kSamples);
+    if (g < g_best) {
+      g_best = g;
+      i_best = i;
+    }
+  }
+  double lo = std::max(0, i_best - 1) / static_cast<double>(kSamples);
+  double hi = std::min(kSamples, i_best + 1) / static_cast<double>(kSamples);
+  constexpr double kGolden = 0.6180339887498949;
+  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+  double ga = gap_at(a), gb = gap_at(b);
+  for (int it = 0; it < 24; ++it) {
+    if (ga < gb) {
+      hi = b;
+      b = a;
+      gb = ga;
+      a = hi - kGolden * (hi - lo);
+      ga = gap_at(a);
+    } else {
+      lo = a;
+      a = b;
+      ga = gb;
+      b = lo + kGolden * (hi - lo);
+      gb = gap_at(b);
+    }
+  }
+  const double a_min = ga < gb ? a : b;
+  const double g_ref = std::min(ga, gb);
+  if (g_ref < g_best) {
+    g_best = g_ref;
+    s_at = s0 + a_min * h;
+  } else {
+    s_at = s0 + (static_cast<double>(i_best) / kSamples) * h;
+  }
+  return std::min(g_min, g_best);
+}
+
 double StaticsSolver::penetration(const Obstacle& obstacle) const {
   Obstacle o = obstacle;
   o.present = true;
   o.retract = 0.0;
   double depth = 0.0;
   Vec3 nrm;
-  for (size_t j = 0; j < result_.nodes.size(); ++j) {
-    const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[j])];
-    const double g = obstacle_gap(o, result_.nodes[j].p, segments_[static_cast<size_t>(seg)].body_radius, nrm);
-    if (std::isfinite(g)) depth = std::max(depth, -g);
+  for (size_t seg = 0; seg < segments_.size(); ++seg) {
+    for (int j = 0; j < segments_[seg].steps; ++j) {
+      double s_at = 0.0;
+      const double g = cell_min_gap(o, static_cast<int>(seg), j, s_at);
+      if (std::isfinite(g)) depth = std::max(depth, -g);
+    }
   }
   if (options_.probe_radius > 0.0) {  // the probe sphere at the chain tip
     const double g = obstacle_gap(o, result_.tip.p, options_.probe_radius, nrm);

@@ -61,11 +61,8 @@ SweepResult sweep(const StaticsOptions& options) {
     in.q = kinematics::inverse_position(robot, ws, psi);
     const StaticsResult& r = solver.solve(in);
     out.all_converged = out.all_converged && r.converged;
-    Vec3 nrm;
-    for (size_t j = 0; j < r.nodes.size(); ++j) {
-      const double g = obstacle_gap(obstacles[0], r.nodes[j].p, rho, nrm);
-      out.worst_penetration = std::max(out.worst_penetration, -g);
-    }
+    // Along the whole centreline, between the nodes too.
+    out.worst_penetration = std::max(out.worst_penetration, solver.penetration(obstacles[0]));
     for (const ContactResult& c : r.contacts) {
       out.worst_penetration = std::max(out.worst_penetration, -c.gap);
     }
@@ -190,6 +187,44 @@ TEST(PlantContact, FrictionlessContactSlidesUnderAnyTangentialPush) {
   EXPECT_EQ(r.contacts[0].friction, kContactFrictionless);
   EXPECT_LT(r.contacts[0].friction_W.norm(), 1e-12);
   EXPECT_GT(r.contacts[0].p_W.y() - c.p0.y(), 1e-6);
+}
+
+// A rod across segment 1 of the straight bajo3seg, midway between two RK4 nodes, 0.3 mm into the
+// body there while both nodes are clear by about 0.5 mm: the contact is found where the rod
+// is (the search runs between the nodes), and the solution does not penetrate.
+TEST(PlantContact, RodBetweenTwoNodesIsFoundWhereItTouches) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const StaticsOptions options;
+  const model::SegmentParams& sp = robot.stage(0).segment;
+  const double h = sp.length / options.steps_per_segment;
+  const double rho = sp.pitch_radius + sp.secondary.od;
+  const double Rr = 0.002, depth = 0.0003, s_rod = 2.5 * h;
+  std::vector<Obstacle> obstacles(1);
+  obstacles[0].kind = ObstacleKind::kCylinder;
+  obstacles[0].radius = Rr;
+  obstacles[0].axis = Vec3::UnitY();
+  StaticsSolver solver(robot, options);
+  StaticsInput in = solver.make_input();
+  solver.solve_cold(in);  // straight, no obstacle yet
+  const Vec3 p_mid = robot.X_WB().p + robot.X_WB().R * Vec3(0.0, 0.0, s_rod);
+  const Vec3 x_W = robot.X_WB().R.col(0);
+  obstacles[0].center = p_mid + (rho + Rr - depth) * x_W;
+  Vec3 nrm;
+  for (int j : {2, 3}) {
+    const double g = obstacle_gap(obstacles[0], solver.result().nodes[static_cast<size_t>(j)].p, rho, nrm);
+    ASSERT_GT(g, 4e-4) << "node " << j << " must be clear for this test";
+  }
+  EXPECT_NEAR(solver.penetration(obstacles[0]), depth, 1e-6);  // measured between the nodes
+
+  in.obstacles = &obstacles;
+  const StaticsResult& r = solver.solve(in);
+  ASSERT_TRUE(r.converged);
+  ASSERT_EQ(r.contacts.size(), 1u) << "the rod between the nodes was not found";
+  EXPECT_EQ(r.contacts[0].stage, 0);
+  EXPECT_NEAR(r.contacts[0].sigma, s_rod, 0.05 * h);
+  EXPECT_GT(r.contacts[0].normal_force, 0.0);
+  EXPECT_NEAR(r.contacts[0].gap, 0.0, 1e-9);
+  EXPECT_LE(solver.penetration(obstacles[0]), 1e-6);
 }
 
 }  // namespace

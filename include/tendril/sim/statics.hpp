@@ -266,6 +266,9 @@ class StaticsSolver {
   double friction_exponent(int b) const;
   double actuator_side(int b, double tau, int mode) const;
   bool records_reusable(const StaticsInput& input) const;
+  /// Smallest signed gap of `ob` along the last solution's centreline in the RK4 cell from
+  /// node j to j + 1 of segment `seg` (segments_ index) [m], and its arc length s_at [m].
+  double cell_min_gap(const Obstacle& ob, int seg, int j, double& s_at) const;
 
   const model::Robot* robot_;
   StaticsOptions options_;
