@@ -696,7 +696,8 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
       (void)inclusive;
       while (next < nseg) {
         const int k = order[static_cast<size_t>(next)];
-        const double sk = cs[static_cast<size_t>(k)] - s0;
+        // (min: the tip's arc length less s0 may round past the segment's length)
+        const double sk = std::min(cs[static_cast<size_t>(k)] - s0, sg.length);
         if (sk > s_local_end) break;
         // Integrate to the contact point, then apply its force as a jump in n.
         const double hstep = sk - s_local;
@@ -738,7 +739,7 @@ void StaticsSolver::integrate(const StaticsInput& in, const double* x, bool reco
     };
     record_node(0);
     for (int j = 0; j < sg.steps; ++j) {
-      const double s_end = (j + 1) * sg.h;
+      const double s_end = j + 1 == sg.steps ? sg.length : (j + 1) * sg.h;
       apply_contacts_until(s_end, s_local, false);
       const double hstep = s_end - s_local;
       if (hstep > 0.0) {
@@ -929,7 +930,10 @@ void StaticsSolver::refresh_jacobian(const StaticsInput& in) {
       continue;
     }
     const double xj = x_[j];
-    const double h = options_.fd_step * std::max(1.0, std::abs(xj));
+    double h = options_.fd_step * std::max(1.0, std::abs(xj));
+    // A contact's arc length at the tip differences backward: the body ends there.
+    const bool arc_length = j >= alg1 && (j - alg1) % kContactUnknowns == 1;
+    if (arc_length && (xj + h) * options_.length_scale > total_length_) h = -h;
     x_[j] = xj + h;
     integrate(in, x_.data(), true);
     ++result_.evaluations;
@@ -973,7 +977,29 @@ bool StaticsSolver::records_reusable(const StaticsInput& in) const {
   return true;
 }
 
+bool StaticsSolver::pin_leaving_contacts(const double* dx) {
+  const double ls = options_.length_scale;
+  bool pinned = false;
+  for (int k = 0; k < state_.num_contacts; ++k) {
+    double& pin = state_.contact_pin[static_cast<size_t>(k)];
+    if (!std::isnan(pin)) continue;
+    const int slot = contact_slot(k);
+    const double s = (x_[slot + 1] + dx[slot + 1]) * ls;
+    if (s >= 0.0 && s <= total_length_) continue;
+    pin = (s > total_length_ ? total_length_ : 0.0) / ls;
+    state_.x.head(num_unknowns()) = x_.head(num_unknowns());
+    state_.x[slot + 1] = pin;
+    pinned = true;
+  }
+  if (pinned) {
+    state_.jacobian_valid = false;
+    newton_pinned_ = true;
+  }
+  return pinned;
+}
+
 bool StaticsSolver::run_newton(const StaticsInput& in) {
+  newton_pinned_ = false;
   const int n = num_unknowns();
   x_.head(n) = state_.x.head(n);
   if (records_reusable(in)) {
@@ -1003,6 +1029,13 @@ bool StaticsSolver::run_newton(const StaticsInput& in) {
     lu_solve(lu_, n, piv_, dx_.data());
     if (!dx_.head(n).allFinite()) {
       evaluate(in, x_.head(n), r_.head(n));
+      return false;
+    }
+    // A free contact the full step carries past an end of the body is pinned at that end (the
+    // arc length has no body there, so the closest-point row would stall): Newton restarts
+    // with the pinned row (solve_with_active_sets counts it as an active-set round).
+    if (pin_leaving_contacts(dx_.data())) {
+      evaluate(in, state_.x.head(n), r_.head(n));
       return false;
     }
     const double sq0 = sq_norm(r_.data(), n);
@@ -1077,9 +1110,20 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
       continue;
     }
     const double s = state_.x[slot + 1] * ls;
-    if (std::isnan(state_.contact_pin[static_cast<size_t>(k)]) && (s < 0.0 || s > total_length_)) {
-      state_.contact_pin[static_cast<size_t>(k)] = std::clamp(s, 0.0, total_length_) / ls;
+    double& pin = state_.contact_pin[static_cast<size_t>(k)];
+    if (std::isnan(pin) && (s < 0.0 || s > total_length_)) {
+      pin = std::clamp(s, 0.0, total_length_) / ls;
       changed = true;
+    } else if (!std::isnan(pin)) {
+      // A pinned contact is released when the gap falls from the end into the body
+      // (dg/ds = nu . t): the obstacle's closest point has moved back onto the body.
+      const ContactEval& ce = ceval_[static_cast<size_t>(k)];
+      const double slope = ce.normal.dot(ce.t);
+      const bool at_tip = pin * ls >= 0.5 * total_length_;
+      if ((at_tip && slope > 1e-6) || (!at_tip && slope < -1e-6)) {
+        pin = kNaN;
+        changed = true;
+      }
     }
     ++k;
   }
@@ -1112,6 +1156,19 @@ bool StaticsSolver::contact_pass(const StaticsInput& in) {
       const int k = state_.num_contacts++;
       state_.contact_obstacle[static_cast<size_t>(k)] = static_cast<int>(o);
       state_.contact_pin[static_cast<size_t>(k)] = kNaN;
+      // At an end of the body with the gap still falling outward, the closest point lies
+      // beyond the body: the contact starts pinned at that end (s past an end has no body).
+      const bool at_tip = best_s >= total_length_ - 1e-12, at_base = best_s <= 1e-12;
+      if (at_tip || at_base) {
+        const auto j = at_tip ? result_.nodes.size() - 1 : size_t{0};
+        const int seg = stage_kind_[static_cast<size_t>(result_.node_stage[j])];
+        Vec3 nrm;
+        obstacle_gap(ob, result_.nodes[j].p, segments_[static_cast<size_t>(seg)].body_radius, nrm);
+        const double slope = nrm.dot(result_.nodes[j].R * result_.strain[j]);
+        if ((at_tip && slope <= 0.0) || (at_base && slope >= 0.0)) {
+          state_.contact_pin[static_cast<size_t>(k)] = (at_tip ? total_length_ : 0.0) / ls;
+        }
+      }
       const int slot = contact_slot(k);
       state_.x[slot] = 0.0;
       state_.x[slot + 1] = best_s / ls;
@@ -1211,6 +1268,7 @@ const StaticsResult& StaticsSolver::solve_with_active_sets(const StaticsInput& i
   bool ok = false;
   for (int round = 0; round < options_.max_active_set_rounds; ++round) {
     ok = run_newton(in);
+    if (!ok && newton_pinned_) continue;  // a contact reached an end: solve again, pinned
     if (!ok) break;
     // The nodes and lengths of the last evaluation (at the solution) feed the scans.
     const bool c = contact_pass(in);
@@ -1423,7 +1481,7 @@ double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s
   Vec3 nrm;
   const double g0 = obstacle_gap(ob, result_.nodes[i0].p, rho, nrm);
   const double g1 = obstacle_gap(ob, result_.nodes[i1].p, rho, nrm);
-  s_at = g1 < g0 ? s0 + h : s0;
+  s_at = g1 < g0 ? result_.node_s[i1] : s0;
   double g_min = std::min(g0, g1);
   // The gap is 1-Lipschitz in the point and the cell's points lie within about h of both ends:
   // a cell whose ends are both clear by more than its length has no point in contact.
@@ -1478,7 +1536,7 @@ double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s
     g_best = g_ref;
     s_at = s0 + a_min * h;
   } else {
-    s_at = s0 + (static_cast<double>(i_best) / kSamples) * h;
+    s_at = i_best == kSamples ? result_.node_s[i1] : s0 + (static_cast<double>(i_best) / kSamples) * h;
   }
   return std::min(g_min, g_best);
 }

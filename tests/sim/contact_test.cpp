@@ -227,5 +227,53 @@ TEST(PlantContact, RodBetweenTwoNodesIsFoundWhereItTouches) {
   EXPECT_LE(solver.penetration(obstacles[0]), 1e-6);
 }
 
+// A sphere beside the last cell of the straight bajo3seg, 0.3 mm into the body, moved along the
+// robot past its tip and back, one warm solve per 0.25 mm. The contact slides with it to the
+// tip, is held there while the sphere's closest point lies beyond the body, and follows it back
+// once it is over the body again; every solve converges.
+TEST(PlantContact, ContactSlidesToTheTipIsHeldThereAndComesBack) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const int seg3 = robot.stage_index("seg3");
+  const model::SegmentParams& sp = robot.stage(seg3).segment;
+  const double rho = sp.pitch_radius + sp.secondary.od;
+  const double L = robot.stage(0).segment.length + robot.stage(1).segment.length + sp.length;
+  const double Rs = 0.005;
+  StaticsSolver solver(robot, StaticsOptions{});
+  StaticsInput in = solver.make_input();
+  std::vector<Obstacle> obstacles(1);
+  obstacles[0].kind = ObstacleKind::kSphere;
+  obstacles[0].radius = Rs;
+  in.obstacles = &obstacles;
+  const Pose& B = robot.X_WB();
+  auto place = [&](double z) { obstacles[0].center = B.p + B.R * Vec3(rho + Rs - 0.0003, 0.0, z); };
+  place(L - 0.008);
+  solver.solve_cold(in);
+  std::vector<double> zs;
+  for (double z = L - 0.008; z <= L + 0.0015; z += 0.00025) zs.push_back(z);
+  for (size_t i = zs.size(); i-- > 0;) zs.push_back(zs[i]);
+  int held = 0, followed = 0;
+  for (double z : zs) {
+    place(z);
+    solver.invalidate_records();  // the sphere moved in place
+    const StaticsResult& r = solver.solve(in);
+    ASSERT_TRUE(r.converged) << "sphere at z = L + " << (z - L) * 1e3 << " mm";
+    ASSERT_EQ(r.contacts.size(), 1u) << "sphere at z = L + " << (z - L) * 1e3 << " mm";
+    const ContactResult& c = r.contacts[0];
+    EXPECT_EQ(c.stage, seg3);
+    EXPECT_LE(c.sigma, sp.length + 1e-12);
+    EXPECT_NEAR(c.gap, 0.0, 1e-9);
+    EXPECT_GT(c.normal_force, 0.0);
+    if (z > L + 0.0005) {  // beyond the tip: held at the tip
+      EXPECT_DOUBLE_EQ(c.sigma, sp.length);
+      ++held;
+    } else if (z < L - 0.003) {  // over the body: at the sphere (the tip bends away a little)
+      EXPECT_NEAR(c.sigma, z - (L - sp.length), 0.0005);
+      ++followed;
+    }
+  }
+  EXPECT_GE(held, 4);
+  EXPECT_GE(followed, 20);
+}
+
 }  // namespace
 }  // namespace tendril::sim

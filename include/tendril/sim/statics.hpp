@@ -249,6 +249,7 @@ class StaticsSolver {
 
   void check_input(const StaticsInput& input) const;
   bool run_newton(const StaticsInput& input);
+  bool pin_leaving_contacts(const double* dx);
   void integrate(const StaticsInput& input, const double* x, bool record);
   void assemble(const StaticsInput& input, const double* x, double* r);
   void evaluate(const StaticsInput& input, const Eigen::Ref<const VecX>& x, Eigen::Ref<VecX> r);
@@ -296,6 +297,7 @@ class StaticsSolver {
   // The last integration was at state_.x with these integration inputs (warm starts then
   // need only the assembly for their first residual).
   bool records_valid_ = false;
+  bool newton_pinned_ = false;  // the last run_newton stopped to pin a contact at an end
   Vec6 last_tip_ = Vec6::Zero();
   double last_scale_ = 1.0;
   const std::vector<Obstacle>* last_obstacles_ = nullptr;
