@@ -28,6 +28,7 @@ struct AnalyzeCollisionOptions {
   bool exclude_free = false;
   double jfd_onset_fraction = 0.0;
   bool jfd_extrapolate = false;
+  double proximal_onset_keeps = sensing::CollisionOptions{}.proximal_onset_keeps_s;
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -75,6 +76,7 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   opts.contact.exclude_free = o.exclude_free;
   opts.jfd_onset_fraction = o.jfd_onset_fraction;
   opts.jfd_onset_extrapolate = o.jfd_extrapolate;
+  opts.proximal_onset_keeps_s = o.proximal_onset_keeps;
   if (!(o.jfd_onset_fraction >= 0.0 && o.jfd_onset_fraction < 1.0)) {
     throw ArgError("--jfd-onset-fraction", "must be in [0, 1)");
   }
@@ -227,6 +229,9 @@ void setup_analyze(CLI::App& app, Context& ctx) {
                   "JFD onset: the last force sample with chi <= this fraction of xi (default 0: its Q-window)");
   cmd->add_flag("--jfd-extrapolate", o->jfd_extrapolate,
                 "Extrapolate the JFD's ramp to chi = 0; Algorithm 5's instant the earlier of it and the SMD's");
+  cmd->add_option("--proximal-onset-keeps", o->proximal_onset_keeps,
+                  "A proximal segment detected first keeps its contact when its fired detector's onset "
+                  "came this long before the distal one's [s] (default 0.3; 0: off)");
   ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
 }
 

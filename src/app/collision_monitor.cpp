@@ -92,6 +92,7 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.smd.cusum_limit = c.cusum_limit;
   o.distal_explains_s = c.distal_explains_s;
   o.onset_explains_s = c.onset_explains_s;
+  o.proximal_onset_keeps_s = c.proximal_onset_keeps_s;
   o.locate_from_onset = c.locate_from_onset;
   o.contact.onset_search_s = c.contact_onset_search_s;
   o.contact.onset_search_after_s = c.contact_onset_search_after_s;

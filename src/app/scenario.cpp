@@ -135,7 +135,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
       {"sensing.collision",
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "baseline_cusum_weight", "cusum_drift", "cusum_limit",
-        "distal_explains_s", "onset_explains_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
+        "distal_explains_s", "onset_explains_s", "proximal_onset_keeps_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
         "jfd_onset_fraction", "jfd_onset_extrapolate", "locate", "contact_model", "contact_exclude_free", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd",
@@ -772,6 +772,8 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
     o.distal_explains_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("onset_explains_s"))
     o.onset_explains_s = read_si(c, *x, Sign::kNonNegative);
+  if (const auto x = cm.optional("proximal_onset_keeps_s"))
+    o.proximal_onset_keeps_s = read_si(c, *x, Sign::kNonNegative);
   if (const auto x = cm.optional("locate_from_onset")) o.locate_from_onset = read_bool(c, *x);
   if (const auto x = cm.optional("contact_onset_search_s"))
     o.contact_onset_search_s = read_si(c, *x, Sign::kNonNegative);
@@ -1593,6 +1595,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "cusum_limit", cs.cusum_limit);
   kn(e, "distal_explains_s", cs.distal_explains_s);
   kn(e, "onset_explains_s", cs.onset_explains_s);
+  kn(e, "proximal_onset_keeps_s", cs.proximal_onset_keeps_s);
   kv(e, "locate_from_onset", cs.locate_from_onset);
   kn(e, "contact_onset_search_s", cs.contact_onset_search_s);
   kn(e, "contact_onset_search_after_s", cs.contact_onset_search_after_s);

@@ -72,6 +72,9 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!(onset_explains_s >= 0.0) || !std::isfinite(onset_explains_s)) {
     return fail("onset_explains_s: must be >= 0 (0: detection times only)");
   }
+  if (!(proximal_onset_keeps_s >= 0.0) || !std::isfinite(proximal_onset_keeps_s)) {
+    return fail("proximal_onset_keeps_s: must be >= 0 (0: off)");
+  }
   if (!(jfd_onset_fraction >= 0.0 && jfd_onset_fraction < 1.0)) {
     return fail("jfd_onset_fraction: must be in [0, 1) (0: the JFD window's start)");
   }
@@ -236,6 +239,12 @@ void CollisionDetector::combine(int k, double t) {
   auto onsets_known = [&](const SegmentCollision& a, const SegmentCollision& b) {
     return by_onset && a.smd_detected && b.smd_detected;
   };
+  // The onset of the deviation that fired a segment: its JFD's when the JFD fired first.
+  auto fired_onset = [](const SegmentCollision& s) {
+    const bool jfd_first = s.jfd_detected && (!s.smd_detected || s.jfd_time <= s.smd_time);
+    return jfd_first ? s.jfd_onset_time : s.onset_time;
+  };
+  const double keeps = options_.proximal_onset_keeps_s;
   bool explained = false;
   for (int j = k + 1; j < num_segments(); ++j) {
     const SegmentCollision& d = segments_[static_cast<size_t>(j)];
@@ -259,6 +268,8 @@ void CollisionDetector::combine(int k, double t) {
         if (p.onset_time < c.onset_time - options_.onset_explains_s) continue;
       } else if (options_.distal_explains_s <= 0.0 || p.time < t - options_.distal_explains_s) {
         continue;
+      } else if (keeps > 0.0 && fired_onset(p) < fired_onset(c) - keeps) {
+        continue;  // the proximal deviation began well before this one: its own contact
       }
       p.role = SegmentRole::kAffected;
       roles_[static_cast<size_t>(j)] = p.role;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -189,6 +191,7 @@ TEST(CollisionDetector, TheDeviationsOnsetsDecideWhetherADistalContactExplainsAP
     const SyntheticRun run = test::chapter4_run(cs, &tracker);
     CollisionOptions o;
     o.onset_explains_s = c.onset_explains;
+    o.proximal_onset_keeps_s = 0.0;  // this rule alone (the next test has the other)
     CollisionDetector det(test::bajo3seg(), o);
     test::feed(det, run);
     const SegmentCollision& s1 = det.segments()[0];
@@ -208,6 +211,37 @@ TEST(CollisionDetector, TheDeviationsOnsetsDecideWhetherADistalContactExplainsAP
   std::string why;
   EXPECT_FALSE(bad.is_valid(&why));
   EXPECT_NE(why.find("onset_explains_s"), std::string::npos);
+}
+
+TEST(CollisionDetector, AProximalContactWhoseDeviationBeganWellBeforeTheDistalOneKeepsItsContact) {
+  // Segment 1 constrained 0.45 s before segment 2: the detections are within
+  // distal_explains_s, so detection times alone read one distal contact. The deviation that
+  // fired segment 1 began more than proximal_onset_keeps_s before segment 2's, so segment 1
+  // keeps its own contact; with the rule off (0) it is affected.
+  const SyntheticContact cs[] = {{0, 2.3, 5 * length(0) / 7}, {1, 2.75, 5 * length(1) / 7}};
+  for (const double keeps : {0.3, 0.0}) {
+    SyntheticTracker tracker(tracker_options(9));
+    const SyntheticRun run = test::chapter4_run(cs, &tracker);
+    CollisionOptions o;
+    o.onset_explains_s = 0.0;
+    o.proximal_onset_keeps_s = keeps;
+    CollisionDetector det(test::bajo3seg(), o);
+    test::feed(det, run);
+    const SegmentCollision& s1 = det.segments()[0];
+    const SegmentCollision& s2 = det.segments()[1];
+    ASSERT_TRUE(s1.collision && s2.collision);
+    ASSERT_TRUE(s1.smd_detected && s2.smd_detected);
+    ASSERT_LT(s1.time, s2.time);
+    ASSERT_LT(s2.time - s1.time, o.distal_explains_s);  // the time rule would explain segment 1
+    ASSERT_GT(s2.onset_time - s1.onset_time, 0.3);
+    EXPECT_EQ(s2.role, SegmentRole::kContact);
+    EXPECT_EQ(s1.role, keeps > 0.0 ? SegmentRole::kContact : SegmentRole::kAffected) << keeps;
+  }
+  CollisionOptions bad;
+  bad.proximal_onset_keeps_s = std::numeric_limits<double>::quiet_NaN();
+  std::string why;
+  EXPECT_FALSE(bad.is_valid(&why));
+  EXPECT_NE(why.find("proximal_onset_keeps_s"), std::string::npos);
 }
 
 TEST(CollisionDetector, EverySegmentInContactIsTheWholeArmConstraint) {

@@ -233,6 +233,9 @@ struct CollisionSpec {
   /// Roles from the deviations' onsets: a proximal deviation that began at most this long before
   /// the distal one is explained by it [s]; 0: detection times only (sensing::CollisionOptions).
   double onset_explains_s = 0.0;
+  /// A proximal segment detected first keeps its contact when the deviation that fired it
+  /// began more than this before the distal one's [s]; 0: off (sensing::CollisionOptions).
+  double proximal_onset_keeps_s = 0.3;
   bool locate_from_onset = true;    ///< Algorithm 5's contact instant from the SMD onset
   /// Algorithm 5 also searches the contact instant up to this long before / after the assumed
   /// one [s] (sensing::ContactLocationOptions::onset_search_s, onset_search_after_s); 0: the

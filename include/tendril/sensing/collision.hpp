@@ -28,6 +28,11 @@
 // comes first), and keeps its own contact when it began earlier. A proximal contact detected
 // late then still reads as a contact, and a proximal deflection detected more than
 // distal_explains_s before the distal contact is still explained by it.
+// Evidence of the fired detectors' onsets (proximal_onset_keeps_s, default 0.3 s): a proximal
+// segment detected first is not explained by a distal detection within distal_explains_s when
+// the deviation that fired it (the JFD's onset for a JFD detection, the SMD's for an SMD one)
+// began more than proximal_onset_keeps_s before the distal one's. The slow rise of a proximal
+// contact delays its detection, not its onset.
 
 #include <span>
 #include <string>
@@ -92,6 +97,13 @@ struct CollisionOptions {
   /// deviation began earlier has a contact of its own, whatever the detection times [s];
   /// 0: detection times only (order_tie_s, distal_explains_s).
   double onset_explains_s = 0.0;
+  /// A proximal segment detected first keeps its own contact when a distal segment is detected
+  /// within distal_explains_s, if the deviation that fired the proximal one began more than
+  /// this before the distal one's. A segment's onset here is that of the detector that fired
+  /// it first: jfd_onset_time for the JFD, onset_time for the SMD. This reads a slowly loaded
+  /// proximal contact, detected late, as a contact of its own [s]; 0: off. It applies where
+  /// onset_explains_s does not (that rule, when on and both SMDs fired, decides alone).
+  double proximal_onset_keeps_s = 0.3;
   /// Algorithm 5's contact instant from the deviation's onset (the CUSUM's last zero crossing)
   /// rather than from the first sample of IV.17's window (also while another detector fired
   /// first). On by default: on collision-stats it locates more of segment 2's slowly loaded
