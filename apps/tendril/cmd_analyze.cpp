@@ -2,6 +2,7 @@
 // Algorithm 4; JFD when the log has load cells) and contact location (Algorithm 5) run over a
 // recorded CSV log. Format: docs/analyze.md.
 
+#include <cmath>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -76,6 +77,9 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   opts.contact.exclude_free = o.exclude_free;
   opts.jfd_onset_fraction = o.jfd_onset_fraction;
   opts.jfd_onset_extrapolate = o.jfd_extrapolate;
+  if (!(o.proximal_onset_keeps >= 0.0) || !std::isfinite(o.proximal_onset_keeps)) {
+    throw ArgError("--proximal-onset-keeps", "must be >= 0 [s] (0: off)");
+  }
   opts.proximal_onset_keeps_s = o.proximal_onset_keeps;
   if (!(o.jfd_onset_fraction >= 0.0 && o.jfd_onset_fraction < 1.0)) {
     throw ArgError("--jfd-onset-fraction", "must be in [0, 1)");

@@ -214,9 +214,13 @@ TEST(CliAnalyze, PerSegmentContactModelsMustMatchTheRobotsSegments) {
   r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--jfd-onset-fraction", "1"});
   expect_input_error(r);
   EXPECT_NE(r.err.find("--jfd-onset-fraction"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "unused.csv", "--proximal-onset-keeps", "-0.1"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--proximal-onset-keeps"), std::string::npos) << r.err;
   // A valid list gets as far as the log.
   r = run_tendril({"analyze", "collision", "bajo3seg", "--log", "no_such_log_xyz.csv", "--contact-model",
-                   "elastic,elastic,auto", "--exclude-free", "--jfd-onset-fraction", "0.5", "--jfd-extrapolate"});
+                   "elastic,elastic,auto", "--exclude-free", "--jfd-onset-fraction", "0.5", "--jfd-extrapolate",
+                   "--proximal-onset-keeps", "0.3"});
   expect_input_error(r);
   EXPECT_NE(r.err.find("no_such_log_xyz.csv"), std::string::npos) << r.err;
 }
