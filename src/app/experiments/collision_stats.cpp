@@ -329,6 +329,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     disc_dual_ok += ok;
     res.rows.push_back(row.add("valid", 1.0)
                            .add("contact_gap_s", sb.contact_time - sa.contact_time)
+                           .add("first_force_g", sa.max_contact_force / kGram)
+                           .add("second_force_g", sb.max_contact_force / kGram)
                            .add("discrimination_ok", ok ? 1.0 : 0.0));
   }
   options.report_progress(total, total);
