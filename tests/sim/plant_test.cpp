@@ -137,51 +137,55 @@ TEST(Plant, ForceModeZeroEffortLetsABackboneSlide) {
 // over obstacle_approach_time: no node ever penetrates its current surface, and at the end it
 // stands at its place with the body pushed aside. When it disappears the body springs back.
 TEST(Plant, ObstacleAppearsWithoutPenetrationAndDisappearsReleasingTheBody) {
+  // A sphere 1 mm into segment 2 at a node (mid-length) and midway between two nodes; the
+  // penetration is measured along the whole centreline, between the nodes too.
   const model::Robot robot = model::builtin_robot("bajo3seg");
   const model::SegmentParams& s2 = robot.stage(1).segment;
   const double rho = s2.pitch_radius + s2.secondary.od;
-  const double z = robot.stage(0).segment.length + 0.5 * s2.length;
-  PlantOptions opt;
-  opt.tracker_on_base = opt.tracker_on_segments = false;
-  Obstacle ball;
-  ball.kind = ObstacleKind::kSphere;
-  ball.radius = 0.005;
-  ball.center = robot.X_WB().transform(Vec3(rho + 0.005 - 0.001, 0.0, z));  // 1 mm into the body
-  ball.present = false;
-  opt.obstacles = {ball};
-  opt.obstacle_approach_time = 0.05;
-  Plant plant(robot, opt, 3);
-  plant.step(0.01);
-  ASSERT_TRUE(plant.equilibrium().contacts.empty());
-  const Vec3 tip_free = plant.equilibrium().tip.p;
-  const double depth0 = plant.solver().penetration(plant.obstacles()[0]);
-  EXPECT_NEAR(depth0, 0.001, 2e-5);
+  const double h = s2.length / StaticsOptions{}.steps_per_segment;
+  for (const double offset : {0.0, 0.5 * h}) {
+    SCOPED_TRACE(offset == 0.0 ? "at a node" : "between two nodes");
+    const double z = robot.stage(0).segment.length + 0.5 * s2.length + offset;
+    PlantOptions opt;
+    opt.tracker_on_base = opt.tracker_on_segments = false;
+    Obstacle ball;
+    ball.kind = ObstacleKind::kSphere;
+    ball.radius = 0.005;
+    ball.center = robot.X_WB().transform(Vec3(rho + 0.005 - 0.001, 0.0, z));  // 1 mm into the body
+    ball.present = false;
+    opt.obstacles = {ball};
+    opt.obstacle_approach_time = 0.05;
+    Plant plant(robot, opt, 3);
+    plant.step(0.01);
+    ASSERT_TRUE(plant.equilibrium().contacts.empty());
+    const Vec3 tip_free = plant.equilibrium().tip.p;
+    const double depth0 = plant.solver().penetration(plant.obstacles()[0]);
+    EXPECT_NEAR(depth0, 0.001, 2e-5);
 
-  plant.set_obstacle_present(0, true);
-  EXPECT_TRUE(plant.obstacle_present(0));
-  EXPECT_GT(plant.obstacles()[0].retract, depth0);
-  double worst = 0.0;  // deepest penetration of the obstacle as it stands at each tick
-  for (int k = 0; k < 100; ++k) {
-    plant.step(1e-3);
-    ASSERT_TRUE(plant.equilibrium().converged) << "tick " << k;
-    const Obstacle& o = plant.obstacles()[0];
-    Vec3 n;
-    for (size_t j = 0; j < plant.equilibrium().nodes.size(); ++j) {
-      worst = std::max(worst, -obstacle_gap(o, plant.equilibrium().nodes[j].p, rho, n));  // includes retract
+    plant.set_obstacle_present(0, true);
+    EXPECT_TRUE(plant.obstacle_present(0));
+    EXPECT_GT(plant.obstacles()[0].retract, depth0);
+    double worst = 0.0;  // deepest penetration of the obstacle as it stands at each tick
+    for (int k = 0; k < 100; ++k) {
+      plant.step(1e-3);
+      ASSERT_TRUE(plant.equilibrium().converged) << "tick " << k;
+      const Obstacle& o = plant.obstacles()[0];
+      // penetration() takes the obstacle where it ends up; its current surface is `retract` out.
+      worst = std::max(worst, plant.solver().penetration(o) - o.retract);
     }
-  }
-  EXPECT_LE(worst, 1e-6);
-  EXPECT_EQ(plant.obstacles()[0].retract, 0.0);
-  ASSERT_EQ(plant.equilibrium().contacts.size(), 1u);
-  EXPECT_LE(plant.solver().penetration(plant.obstacles()[0]), 1e-6);
-  EXPECT_GT((plant.equilibrium().tip.p - tip_free).norm(), 5e-4);  // pushed aside
+    EXPECT_LE(worst, 1e-6);
+    EXPECT_EQ(plant.obstacles()[0].retract, 0.0);
+    ASSERT_EQ(plant.equilibrium().contacts.size(), 1u);
+    EXPECT_LE(plant.solver().penetration(plant.obstacles()[0]), 1e-6);
+    EXPECT_GT((plant.equilibrium().tip.p - tip_free).norm(), 5e-4);  // pushed aside
 
-  plant.set_obstacle_present(0, false);
-  plant.step(1e-3);
-  EXPECT_TRUE(plant.equilibrium().converged);
-  EXPECT_TRUE(plant.equilibrium().contacts.empty());
-  EXPECT_LT((plant.equilibrium().tip.p - tip_free).norm(), 1e-6);
-  EXPECT_THROW(plant.set_obstacle_present(1, true), InputError);
+    plant.set_obstacle_present(0, false);
+    plant.step(1e-3);
+    EXPECT_TRUE(plant.equilibrium().converged);
+    EXPECT_TRUE(plant.equilibrium().contacts.empty());
+    EXPECT_LT((plant.equilibrium().tip.p - tip_free).norm(), 1e-6);
+    EXPECT_THROW(plant.set_obstacle_present(1, true), InputError);
+  }
 }
 
 // A soft block that appears over the probe sphere starts retracted by the probe's penetration
