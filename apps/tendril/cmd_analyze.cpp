@@ -10,6 +10,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "tendril/app/collision_trial.hpp"
+#include "tendril/app/scenario.hpp"
+#include "tendril/model/loader.hpp"
 #include "tendril/sensing/collision_log.hpp"
 
 namespace tendril::cli {
@@ -30,6 +33,7 @@ struct AnalyzeCollisionOptions {
   double jfd_onset_fraction = 0.0;
   bool jfd_extrapolate = false;
   double proximal_onset_keeps = sensing::CollisionOptions{}.proximal_onset_keeps_s;
+  std::string scenario;  // non-empty: the detector options of this scenario instead of the flags
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -93,9 +97,20 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   return opts;
 }
 
+// --scenario: the online detector of a scenario (built-in name or file), for its robot only.
+sensing::CollisionOptions scenario_options(const AnalyzeCollisionOptions& o, const model::Robot& robot) {
+  const app::Scenario sc = app::resolve_scenario(o.scenario);
+  const model::Robot scenario_robot = model::resolve_robot(sc.robot);
+  if (scenario_robot.name() != robot.name()) {
+    throw ArgError("--scenario", "scenario '" + sc.name + "' is for robot '" + scenario_robot.name() +
+                                     "', the log is analysed for '" + robot.name() + "'");
+  }
+  return app::scenario_detector_options(sc);
+}
+
 int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   const model::Robot robot = load_robot_arg(o.robot);
-  const sensing::CollisionOptions opts = detector_options(o);
+  const sensing::CollisionOptions opts = o.scenario.empty() ? detector_options(o) : scenario_options(o, robot);
   if (!opts.contact_models.empty() && opts.contact_models.size() != robot.segment_stages().size()) {
     throw ArgError("--contact-model", "names " + std::to_string(opts.contact_models.size()) + " models, robot '" +
                                           robot.name() + "' has " + std::to_string(robot.segment_stages().size()) +
@@ -103,6 +118,10 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   }
   const sensing::CollisionLog log = sensing::read_collision_log_file(robot, o.log);
   if (opts.combination != sensing::DetectorCombination::kSmd && !log.has_forces) {
+    if (!o.scenario.empty()) {
+      throw ArgError("--scenario", "scenario '" + o.scenario +
+                                       "' runs the joint force deviation, which needs load-cell columns (<q>.force) in the log");
+    }
     throw ArgError("--detector", "'" + o.combination + "' needs load-cell columns (<q>.force) in the log");
   }
   const sensing::CollisionAnalysis a = sensing::analyze_collision_log(robot, log, opts);
@@ -233,9 +252,18 @@ void setup_analyze(CLI::App& app, Context& ctx) {
                   "JFD onset: the last force sample with chi <= this fraction of xi (default 0: its Q-window)");
   cmd->add_flag("--jfd-extrapolate", o->jfd_extrapolate,
                 "Extrapolate the JFD's ramp to chi = 0; Algorithm 5's instant the earlier of it and the SMD's");
-  cmd->add_option("--proximal-onset-keeps", o->proximal_onset_keeps,
+  CLI::Option* keeps = cmd->add_option("--proximal-onset-keeps", o->proximal_onset_keeps,
                   "A proximal segment detected first keeps its contact when its fired detector's onset "
                   "came this long before the distal one's [s] (default 0.3; 0: off)");
+  CLI::Option* scenario = cmd->add_option(
+      "--scenario", o->scenario,
+      "Run the online detector of this scenario (built-in name or file: its sensing.collision and "
+      "plant.tracker) instead of the detector flags");
+  for (const char* flag : {"--detector", "--zeta", "--window", "--q", "--epsilon", "--no-baseline", "--contact-model",
+                           "--exclude-free", "--jfd-onset-fraction", "--jfd-extrapolate"}) {
+    scenario->excludes(cmd->get_option(flag));
+  }
+  scenario->excludes(keeps);
   ctx.on_run(cmd, [o](Context& c) { return run_analyze_collision(c, *o); });
 }
 

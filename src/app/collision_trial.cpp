@@ -12,6 +12,10 @@
 
 namespace tendril::app {
 
+sensing::CollisionOptions scenario_detector_options(const Scenario& scenario) {
+  return collision_options(scenario);
+}
+
 CollisionTrialResult run_collision_trial(const Scenario& scenario_in,
                                          const CollisionTrialOptions& options) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

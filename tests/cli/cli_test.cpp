@@ -256,6 +256,34 @@ TEST(CliAnalyze, EachSegmentIsLocatedWithItsOwnContactModel) {
     EXPECT_EQ(seg2.at("contact").at("model"), models == "elastic,base,elastic" ? "base" : "elastic") << models;
     EXPECT_GE(seg2.at("contact").at("disk").get<int>(), 1) << models;
   }
+  // --scenario runs a scenario's online detector: a file whose sensing.collision gives segment 2
+  // the base model, and d0 left out.
+  const std::string scenario = "/tmp/tendril_cli_test_models.yaml";
+  {
+    std::ofstream out(scenario);
+    out << "name: analyze-models\nrobot: bajo3seg\nsensing:\n  collision:\n    enabled: true\n"
+           "    detectors: smd\n    contact_model: [elastic, base, elastic]\n    contact_exclude_free: true\n";
+  }
+  Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--scenario", scenario});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json js = parse_json(r);
+  const Json& s2 = js.at("segments").at(1);
+  ASSERT_TRUE(s2.at("contact").is_object()) << r.out;
+  EXPECT_EQ(s2.at("contact").at("model"), "base");
+  EXPECT_GE(s2.at("contact").at("disk").get<int>(), 1);
+  // A scenario that runs the load cells needs them in the log; one for another robot is refused;
+  // the detector flags do not combine with it.
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--scenario", "collision-seg2"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("load-cell"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--scenario", "force-step"});
+  expect_input_error(r);
+  EXPECT_NE(r.err.find("probe1seg"), std::string::npos) << r.err;
+  r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--scenario", scenario, "--zeta", "0.1"});
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--zeta"), std::string::npos) << r.err;
+  std::remove(scenario.c_str());
   std::remove(path.c_str());
 }
 

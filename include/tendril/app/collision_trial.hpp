@@ -23,6 +23,12 @@
 
 namespace tendril::app {
 
+/// The detector options of a scenario's sensing.collision section, as `tendril run` builds them
+/// (the tracker error model from plant.tracker, the filter rate from rates.tracker); what
+/// `tendril analyze collision --scenario` runs on a log. Throws InputError for options the
+/// detector rejects.
+sensing::CollisionOptions scenario_detector_options(const Scenario& scenario);
+
 struct CollisionTrialOptions {
   std::optional<std::uint64_t> seed;               ///< replaces the scenario's seed
   std::optional<std::vector<ObstacleSpec>> obstacles;  ///< replaces its obstacles (empty: free motion)
