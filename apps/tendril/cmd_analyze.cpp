@@ -112,7 +112,8 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   const model::Robot robot = load_robot_arg(o.robot);
   const sensing::CollisionOptions opts = o.scenario.empty() ? detector_options(o) : scenario_options(o, robot);
   if (!opts.contact_models.empty() && opts.contact_models.size() != robot.segment_stages().size()) {
-    throw ArgError("--contact-model", "names " + std::to_string(opts.contact_models.size()) + " models, robot '" +
+    throw ArgError(o.scenario.empty() ? "--contact-model" : "--scenario",
+                   "names " + std::to_string(opts.contact_models.size()) + " models, robot '" +
                                           robot.name() + "' has " + std::to_string(robot.segment_stages().size()) +
                                           " segments");
   }

@@ -111,16 +111,15 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.jfd.alpha = c.jfd_alpha;
   o.jfd.window_q = c.jfd_window_q;
   o.locate_contacts = c.locate;
-  if (!sensing::contact_frame_from_name(c.contact_model, o.contact.frame)) {
-    throw InputError("sensing.collision.contact_model: unknown contact model '" + c.contact_model + "'");
-  }
-  for (const std::string& m : c.contact_models) {
+  auto frame_of = [](const std::string& name) {
     sensing::ContactFrame f{};
-    if (!sensing::contact_frame_from_name(m, f)) {
-      throw InputError("sensing.collision.contact_model: unknown contact model '" + m + "'");
+    if (!sensing::contact_frame_from_name(name, f)) {
+      throw InputError("sensing.collision.contact_model: unknown contact model '" + name + "'");
     }
-    o.contact_models.push_back(f);
-  }
+    return f;
+  };
+  o.contact.frame = frame_of(c.contact_model);
+  for (const std::string& m : c.contact_models) o.contact_models.push_back(frame_of(m));
   o.contact.exclude_free = c.contact_exclude_free;
   o.jfd_onset_extrapolate = c.jfd_onset_extrapolate;
   const std::string& r = sc.controller.reaction;

@@ -986,8 +986,8 @@ bool StaticsSolver::pin_leaving_contacts(const double* dx) {
     const int slot = contact_slot(k);
     const double s = (x_[slot + 1] + dx[slot + 1]) * ls;
     if (s >= 0.0 && s <= total_length_) continue;
+    if (!pinned) state_.x.head(num_unknowns()) = x_.head(num_unknowns());  // restart from x_
     pin = (s > total_length_ ? total_length_ : 0.0) / ls;
-    state_.x.head(num_unknowns()) = x_.head(num_unknowns());
     state_.x[slot + 1] = pin;
     pinned = true;
   }
@@ -1482,10 +1482,9 @@ double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s
   const double g0 = obstacle_gap(ob, result_.nodes[i0].p, rho, nrm);
   const double g1 = obstacle_gap(ob, result_.nodes[i1].p, rho, nrm);
   s_at = g1 < g0 ? result_.node_s[i1] : s0;
-  double g_min = std::min(g0, g1);
   // The gap is 1-Lipschitz in the point and the cell's points lie within about h of both ends:
   // a cell whose ends are both clear by more than its length has no point in contact.
-  if (!(std::isfinite(g0) && std::isfinite(g1)) || 0.5 * (g0 + g1 - 1.5 * h) > 0.0) return g_min;
+  if (!(std::isfinite(g0) && std::isfinite(g1)) || 0.5 * (g0 + g1 - 1.5 * h) > 0.0) return std::min(g0, g1);
   // The centreline in the cell: the cubic Hermite curve of the end points and tangents R v
   // (dp/ds), accurate to the RK4 step's order; sampled, then refined by golden section.
   const Vec3& p0 = result_.nodes[i0].p;
@@ -1530,15 +1529,13 @@ double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s
       gb = gap_at(b);
     }
   }
-  const double a_min = ga < gb ? a : b;
-  const double g_ref = std::min(ga, gb);
-  if (g_ref < g_best) {
-    g_best = g_ref;
-    s_at = s0 + a_min * h;
-  } else {
-    s_at = i_best == kSamples ? result_.node_s[i1] : s0 + (static_cast<double>(i_best) / kSamples) * h;
+  // g_best holds the ends and the samples; the refinement wins only when deeper.
+  if (std::min(ga, gb) < g_best) {
+    s_at = s0 + (ga < gb ? a : b) * h;
+    return std::min(ga, gb);
   }
-  return std::min(g_min, g_best);
+  s_at = i_best == kSamples ? result_.node_s[i1] : s0 + (static_cast<double>(i_best) / kSamples) * h;
+  return g_best;
 }
 
 double StaticsSolver::penetration(const Obstacle& obstacle) const {

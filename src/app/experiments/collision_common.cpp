@@ -266,9 +266,9 @@ constexpr const char* kCollisionTrialScenario =
     "    jfd_onset_fraction: 0.5\n"
     "    jfd_onset_extrapolate: true\n";
 
-}  // namespace
-
-sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys) {
+// The collision-trial scenario with the experiment's overrides, which must be plant.tracker.*
+// (and sensing.collision.* with detector_keys).
+Scenario trial_scenario(const ExperimentOptions& options, bool detector_keys) {
   for (const std::string& o : options.overrides) {
     if (o.rfind("plant.tracker.", 0) != 0 && !(detector_keys && o.rfind("sensing.collision.", 0) == 0)) {
       throw InputError("--set " + o + ": this experiment takes only plant.tracker.*" +
@@ -276,8 +276,11 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, boo
                        " overrides (SI units)");
     }
   }
-  const Scenario sc = load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".",
-                                         options.overrides);
+  return load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".", options.overrides);
+}
+
+// The plant's tracker of a collision-trial scenario (which must have one).
+sim::TrackerOptions trial_tracker(const Scenario& sc) {
   const TrackerSpec& t = sc.plant.tracker;
   if (!t.enabled) throw InputError("--set plant.tracker.enabled: the collision experiments need the tracker");
   sim::TrackerOptions o;
@@ -292,10 +295,15 @@ sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, boo
   return o;
 }
 
+}  // namespace
+
+sim::TrackerOptions tracker_from_overrides(const ExperimentOptions& options, bool detector_keys) {
+  return trial_tracker(trial_scenario(options, detector_keys));
+}
+
 sensing::CollisionOptions detector_from_overrides(const ExperimentOptions& options) {
-  tracker_from_overrides(options, true);  // the keys' check
-  const Scenario sc = load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".",
-                                         options.overrides);
+  const Scenario sc = trial_scenario(options, true);
+  trial_tracker(sc);  // the tracker's checks: the detector needs it
   return collision_options(sc);
 }
 
