@@ -60,6 +60,7 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!smd.is_valid(why)) return false;
   if (!jfd.is_valid(why)) return false;
   if (!contact.is_valid(why)) return false;
+  if (!force_location.is_valid(why)) return false;
   if (!(both_window_s >= 0.0) || !std::isfinite(both_window_s)) {
     return fail("both_window_s: must be >= 0");
   }
@@ -86,7 +87,7 @@ bool CollisionOptions::is_valid(std::string* why) const {
 }
 
 CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& options)
-    : robot_(&robot), options_(options), jfd_(robot, options.jfd) {
+    : robot_(&robot), options_(options), jfd_(robot, options.jfd), force_locator_(robot, options.force_location) {
   std::string why;
   if (!options_.is_valid(&why)) throw InputError("collision: " + why);
   const auto& segs = robot.segment_stages();
@@ -121,6 +122,7 @@ void CollisionDetector::reset() {
   for (SegmentSmd& s : smd_) s.reset();
   for (BasePoseHistory& b : base_) b.reset();
   jfd_.reset();
+  force_locator_.reset();
   for (SegmentCollision& s : segments_) s = SegmentCollision{};
   std::fill(roles_.begin(), roles_.end(), SegmentRole::kFree);
   std::fill(jfd_quiet_.begin(), jfd_quiet_.end(), 0.0);
@@ -183,6 +185,7 @@ void CollisionDetector::update_forces(double t, const Eigen::Ref<const VecX>& ps
                                       const Eigen::Ref<const VecX>& tau_lc,
                                       const Eigen::Ref<const VecX>& tau_model) {
   const bool fired = jfd_.update(t, psi, psi_dot, J_joint, tau_lc, tau_model);
+  if (options_.force_location.enabled) force_locator_.update(t, psi, jfd_.residual());
   track_jfd_onset(t);
   if (fired) after_forces(t);
 }
@@ -409,6 +412,21 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   c.contact_theta = h0.theta;
   c.contact_delta = h0.delta;
   c.contact_time = h0.t;
+  c.smd_sigma = c.estimate.sigma;
+  c.smd_disk = c.estimate.disk;
+  if (options_.force_location.enabled && force_locator_.observable(k) &&
+      force_locator_.estimate(k, c.contact_time, c.force_estimate)) {
+    // The load cells' sigma at the same contact instant; the disk nearest to it.
+    ContactEstimate& e = c.estimate;
+    const int N = intervals_[ki];
+    const double step = length_[ki] / N;
+    e.from_forces = true;
+    e.valid = true;
+    e.sigma = c.force_estimate.sigma;
+    e.sigma_std = c.force_estimate.sigma_std;
+    e.disk = std::clamp(static_cast<int>(std::lround(e.sigma / step)), options_.contact.exclude_free ? 1 : 0, N);
+    e.sigma_disk = e.disk * step;
+  }
   c.located = true;
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
 }

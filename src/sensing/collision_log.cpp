@@ -273,6 +273,7 @@ CollisionLog read_collision_log_file(const model::Robot& robot, const std::strin
 CollisionAnalysis analyze_collision_log(const model::Robot& robot, const CollisionLog& log,
                                         CollisionOptions options) {
   options.smd.filter.rate_hz = log.rate_hz;
+  options.force_location.rate_hz = log.rate_hz;  // the load cells come with every row
   CollisionDetector det(robot, options);
   const auto& segs = robot.segment_stages();
   const auto nseg = segs.size();

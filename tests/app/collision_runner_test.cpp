@@ -62,6 +62,7 @@ sensing:
     baseline_cusum_weight: 0.5
     reaction: stop_segments
     rearm_s: 1.5
+    locate_with_load_cells: false
     jfd: {xi_floor: 0.003, window_q: 8}
 )";
   const Scenario s = load_scenario_yaml(yaml, "test.yaml", "");
@@ -79,6 +80,11 @@ sensing:
   EXPECT_DOUBLE_EQ(c.rearm_s, 1.5);
   EXPECT_DOUBLE_EQ(c.jfd_xi_floor, 0.003);
   EXPECT_EQ(c.jfd_window_q, 8);
+  EXPECT_FALSE(c.locate_with_load_cells);
+  EXPECT_FALSE(scenario_detector_options(s).force_location.enabled);
+  EXPECT_TRUE(scenario_detector_options(load_scenario_yaml("name: s\nsensing: {collision: {enabled: true}}\n", "d.yaml", ""))
+                  .force_location.enabled)
+      << "on by default";
   // The resolved text loads back to the same section.
   const Scenario t = load_scenario_yaml(s.text, "again.yaml", "");
   EXPECT_EQ(t.sensing.collision.detectors, "both");
@@ -88,6 +94,7 @@ sensing:
   EXPECT_DOUBLE_EQ(t.sensing.collision.zeta_alpha, 6.0);
   EXPECT_DOUBLE_EQ(t.sensing.collision.gate_wait_s, 0.1);
   EXPECT_DOUBLE_EQ(t.sensing.collision.baseline_cusum_weight, 0.5);
+  EXPECT_FALSE(t.sensing.collision.locate_with_load_cells);
 
   auto error_of = [](const std::string& text) {
     try {
@@ -106,6 +113,7 @@ sensing:
       {"gate_wait_s: -1", "gate_wait_s"},
       {"baseline_cusum_weight: 1.5", "[0, 1]"},
       {"sigma: 1", "unknown key"},
+      {"locate_with_load_cells: maybe", "locate_with_load_cells"},
   };
   for (const auto& [line, fragment] : bad_lines) {
     EXPECT_NE(error_of(std::string("name: s\nsensing:\n  collision:\n    ") + line + "\n").find(fragment),

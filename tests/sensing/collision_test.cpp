@@ -9,6 +9,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "sensing_test_util.hpp"
 #include "tendril/kinematics/chain.hpp"
@@ -503,6 +504,57 @@ TEST(Reaction, StopsTheConstrainedSegmentsOrHoldsEverything) {
     const bool seg2 = i == 2 || i == 3;
     EXPECT_EQ(psi[i], seg2 ? 1.0 : 2.0);
     EXPECT_EQ(psi_dot[i], seg2 ? 0.0 : 0.5);
+  }
+}
+
+// A synthetic contact on segment 2 seen by the tracker and by load cells that carry the
+// locked-stiffness response (1) of force_location.hpp to a force at the true sigma: the load
+// cells' sigma replaces Algorithm 5's, within the fit's resolution, without allocating.
+TEST(CollisionDetector, LocatesFromTheLoadCellsWhereTheyObserveTheContact) {
+  const model::Robot& robot = test::bajo3seg();
+  const double sigma = 3 * length(1) / 7;
+  const SyntheticContact c{1, 2.0, sigma};
+  const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
+  for (const bool enabled : {true, false}) {
+    CollisionOptions o;
+    o.combination = DetectorCombination::kEither;
+    o.jfd.model = JfdModel::kFraction;  // tau_r = tau_lc: rho is J^T (tau_model - tau_lc)
+    o.force_location.enabled = enabled;
+    o.force_location.rate_hz = run.rate_hz;
+    CollisionDetector det(robot, o);
+    ForceLocator model(robot, {});
+    kinematics::Workspace ws(robot);
+    const VecX tau_model = VecX::Constant(9, -2.0);
+    std::vector<VecX> tau_lc(run.t.size());
+    std::vector<MatX> J(run.t.size());
+    for (size_t i = 0; i < run.t.size(); ++i) {  // prepared outside the allocation scope
+      kinematics::forward_kinematics(robot, ws, run.psi[i]);
+      J[i] = kinematics::joint_jacobian(robot, ws, run.psi[i]);
+      tau_lc[i] = tau_model;
+      if (run.t[i] >= c.time) {
+        const VecX d = model.predicted_change(1, sigma, Vec3(0.0, 0.4, 0.3), run.psi[i]);
+        tau_lc[i] -= J[i].transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
+      }
+    }
+    testing::AllocationScope scope;
+    for (size_t i = 0; i < run.t.size(); ++i) {
+      det.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
+      det.update_forces(run.t[i], run.psi[i], run.psi_dot[i], J[i], tau_lc[i], tau_model);
+    }
+    EXPECT_EQ(scope.count(), 0u);
+    const SegmentCollision& s = det.segments()[1];
+    ASSERT_TRUE(s.located && s.estimate.valid) << "enabled " << enabled;
+    EXPECT_EQ(s.estimate.from_forces, enabled);
+    EXPECT_EQ(s.force_estimate.valid, enabled);
+    if (enabled) {
+      EXPECT_NEAR(s.estimate.sigma, sigma, 1e-3);
+      EXPECT_EQ(s.estimate.disk, 3);
+      EXPECT_NEAR(s.estimate.sigma_disk, 3 * length(1) / 7, 1e-12);
+      EXPECT_GT(s.force_estimate.explained, 0.99);
+    } else {  // Algorithm 5's own estimate
+      EXPECT_EQ(s.estimate.sigma, s.smd_sigma);
+      EXPECT_EQ(s.estimate.disk, s.smd_disk);
+    }
   }
 }
 

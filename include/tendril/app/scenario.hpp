@@ -253,6 +253,9 @@ struct CollisionSpec {
   /// Algorithm 5 leaves d0, the free segment, out of the estimate on a segment in contact
   /// (sensing::ContactLocationOptions::exclude_free).
   bool contact_exclude_free = false;
+  /// Contact location from the load cells where it is observable (segments with a proximal
+  /// segment) when the JFD is fed (sensing::CollisionOptions::force_location).
+  bool locate_with_load_cells = true;
   /// The JFD's onset extrapolated along its ramp, and the earlier of it and the SMD's as
   /// Algorithm 5's instant (sensing::CollisionOptions::jfd_onset_extrapolate).
   bool jfd_onset_extrapolate = false;

@@ -41,6 +41,7 @@
 #include "tendril/math/types.hpp"
 #include "tendril/model/robot.hpp"
 #include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/force_location.hpp"
 #include "tendril/sensing/jfd.hpp"
 #include "tendril/sensing/reaction.hpp"
 #include "tendril/sensing/smd.hpp"
@@ -84,6 +85,10 @@ struct CollisionOptions {
   SmdOptions smd;
   JfdOptions jfd;
   ContactLocationOptions contact;
+  /// Contact location from the load cells (force_location.hpp): where it is observable and the
+  /// load cells are fed with the command (update_forces with psi), its sigma replaces
+  /// Algorithm 5's (ContactEstimate::from_forces); enabled by default.
+  ForceLocationOptions force_location;
   ReactionOptions reaction;
   DetectorCombination combination = DetectorCombination::kSmd;
   double both_window_s = 0.5;   ///< kBoth: the second detector within this of the first [s]
@@ -147,7 +152,10 @@ struct SegmentCollision {
   bool located = false;                   ///< contact estimate available
   double contact_theta = 0.0, contact_delta = 0.0;  ///< configuration at contact [rad]
   double contact_time = 0.0;              ///< contact instant Algorithm 5 assumed [s]
-  ContactEstimate estimate;
+  ContactEstimate estimate;               ///< the location (from the load cells when from_forces)
+  double smd_sigma = 0.0;                 ///< Algorithm 5's refined sigma (the tracker's) [m]
+  int smd_disk = 0;                       ///< Algorithm 5's disk
+  ForceContactEstimate force_estimate;    ///< the load cells' estimate (valid when it was made)
 };
 
 class CollisionDetector {
@@ -218,6 +226,7 @@ class CollisionDetector {
   std::vector<int> intervals_;
   std::vector<int> psi_offset_;
   JfdDetector jfd_;
+  ForceLocator force_locator_;
   std::vector<SegmentCollision> segments_;
   // A vector whose copies keep the source's capacity, so that a copied detector's updates
   // stay within the storage its constructor reserved (std::vector copies only the elements).

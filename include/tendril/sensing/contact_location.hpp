@@ -140,6 +140,9 @@ struct ContactEstimate {
   int samples = 0;            ///< samples used
   int onset = 0;              ///< candidate contact instant chosen (index into the candidates; 0: the first)
   double onset_mean_smd = 0.0;  ///< its smallest mean SMD on the strided window of the instant's search [m]
+  /// sigma, sigma_std, disk and sigma_disk are the load cells' (CollisionDetector with
+  /// CollisionOptions::force_location); the table (mean_smd) stays Algorithm 5's.
+  bool from_forces = false;
   std::array<double, kMaxContactDisks> mean_smd{};  ///< mean SMD per guessed disk [m]
 };
 

@@ -101,6 +101,9 @@ class JfdDetector {
   void set_state(const State& s);
   /// The robot-side forces of the last update (kCapstan: tau_lc with the capstan removed).
   const VecX& robot_side() const { return tau_r_; }
+  /// rho = J_joint^T (tau_model - tau_r) of the last update (n): IV.2 before the norm, every
+  /// coordinate (force_location.hpp reads where a contact is from its change).
+  const VecX& residual() const { return rho_; }
 
  private:
   bool test(double t);

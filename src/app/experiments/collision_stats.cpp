@@ -174,7 +174,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
-    std::vector<double> sigma_err, found_force, missed_force;
+    int within1_tracker = 0, by_forces = 0;
+    std::vector<double> sigma_err, sigma_err_tracker, found_force, missed_force;
     std::array<int, kForceBins.size()> bin_trials{}, bin_detected{}, bin_within1{};
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
@@ -240,11 +241,18 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
         within1 += near;
         bin_within1[bin] += near;
         sigma_err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
+        // Algorithm 5's own estimate (the tracker's), kept beside the load cells' when they located.
+        const double sigma_tracker = s.detection.smd_sigma;
+        within1_tracker += std::abs(s.detection.smd_disk - disk_true) <= 1;
+        sigma_err_tracker.push_back(std::abs(sigma_tracker - s.contact_sigma) / L);
+        by_forces += e.from_forces;
         row.add("disk_true", static_cast<double>(disk_true))
             .add("disk_est", static_cast<double>(e.disk))
             .add("sigma_est_mm", e.sigma * 1e3)
             .add("sigma_std_mm", e.sigma_std * 1e3)
-            .add("contact_model", std::string(sensing::contact_frame_name(e.frame)));
+            .add("contact_model", std::string(sensing::contact_frame_name(e.frame)))
+            .add("located_by", std::string(e.from_forces ? "load-cells" : "tracker"))
+            .add("sigma_tracker_mm", sigma_tracker * 1e3);
       }
       if (k > 0) {
         // A single contact on a distal segment: it alone reads "contact".
@@ -267,6 +275,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
     res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
     res.metrics["sigma_error_frac.median." + nm] = quantile(sigma_err, 0.5);
+    res.metrics["located_by_load_cells." + nm] = located > 0 ? static_cast<double>(by_forces) / located : kNaN;
+    res.metrics["disk_within_1.tracker." + nm] = located > 0 ? static_cast<double>(within1_tracker) / touched : kNaN;
+    res.metrics["sigma_error_frac.median.tracker." + nm] = quantile(sigma_err_tracker, 0.5);
     // How hard the contacts pressed: the detected and the missed ones, in grams-force.
     res.metrics["contact_force_g.median.detected." + nm] = quantile(found_force, 0.5);
     res.metrics["contact_force_g.max.missed." + nm] = quantile(missed_force, 1.0);

@@ -1,0 +1,245 @@
+#include "tendril/sensing/force_location.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "tendril/kinematics/segment.hpp"
+#include "tendril/math/so3.hpp"
+#include "tendril/model/error.hpp"
+#include "tendril/statics/actuation.hpp"
+
+namespace tendril::sensing {
+
+bool ForceLocationOptions::is_valid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(before_s >= 0.0) || !std::isfinite(before_s)) return fail("force_location.before_s: must be >= 0 [s]");
+  if (!(average_s >= 0.0) || !std::isfinite(average_s)) return fail("force_location.average_s: must be >= 0 [s]");
+  if (grid < 4 || grid > 1000) return fail("force_location.grid: must be in [4, 1000]");
+  if (!(min_explained >= 0.0 && min_explained < 1.0)) return fail("force_location.min_explained: must be in [0, 1)");
+  if (!(history_s > 0.0) || !std::isfinite(history_s)) return fail("force_location.history_s: must be > 0 [s]");
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return fail("force_location.rate_hz: must be > 0 [Hz]");
+  return true;
+}
+
+ForceLocator::ForceLocator(const model::Robot& robot, const Options& options)
+    : robot_(&robot), options_(options), ws_(robot), sws_(robot), eig_(robot.num_psi()) {
+  std::string why;
+  if (!options_.is_valid(&why)) throw InputError(why);
+  const int n = robot.num_psi();
+  for (int s : robot.segment_stages()) {
+    const model::Stage& st = robot.stage(s);
+    stage_.push_back(s);
+    psi_offset_.push_back(st.psi_offset);
+    // The stages up to this one move its points (chain order): their coordinates.
+    int moving = 0;
+    for (int j = 0; j <= s; ++j) moving += robot.stage(j).psi_count;
+    moving_.push_back(moving);
+  }
+  const auto size = static_cast<size_t>(std::ceil(options_.history_s * options_.rate_hz)) + 1;
+  ring_.resize(size);
+  for (Sample& r : ring_) {
+    r.psi = VecX::Zero(n);
+    r.rho = VecX::Zero(n);
+  }
+  G_ = MatX::Zero(n, n);
+  K_pinv_ = MatX::Zero(n, n);
+  JKJ_ = MatX::Zero(n, n);
+  J_base_ = MatX::Zero(6, n);
+  A_.resize(n, 3);
+  Jc_t_.resize(n, 3);
+  d_ = VecX::Zero(n);
+  tmp_a_ = VecX::Zero(n);
+  tmp_b_ = VecX::Zero(n);
+  psi_fd_ = VecX::Zero(n);
+}
+
+void ForceLocator::reset() {
+  head_ = 0;
+  count_ = 0;
+}
+
+void ForceLocator::update(double t, const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& rho) {
+  if (psi.size() != psi_fd_.size() || rho.size() != psi_fd_.size()) {
+    throw InputError("force location: psi and rho must have " + std::to_string(psi_fd_.size()) + " entries");
+  }
+  if (!psi.allFinite() || !rho.allFinite()) return;  // a bad sample is not kept
+  Sample& s = ring_[static_cast<size_t>(head_)];
+  s.t = t;
+  s.psi = psi;
+  s.rho = rho;
+  head_ = (head_ + 1) % static_cast<int>(ring_.size());
+  count_ = std::min(count_ + 1, static_cast<int>(ring_.size()));
+}
+
+bool ForceLocator::observable(int k) const {
+  return k >= 0 && k < static_cast<int>(moving_.size()) && moving_[static_cast<size_t>(k)] >= 4;
+}
+
+bool ForceLocator::mean_over(double t0, double t1, VecX& out) const {
+  out.setZero();
+  int used = 0;
+  const int size = static_cast<int>(ring_.size());
+  for (int i = 0; i < count_; ++i) {
+    const Sample& s = ring_[static_cast<size_t>((head_ - 1 - i + 2 * size) % size)];
+    if (s.t > t1 + 1e-9) continue;
+    if (s.t < t0 - 1e-9) break;  // newest first: the rest are older
+    out += s.rho;
+    ++used;
+  }
+  if (used == 0) return false;
+  out /= used;
+  return true;
+}
+
+void ForceLocator::prepare(int k, const Eigen::Ref<const VecX>& psi) {
+  const int n = static_cast<int>(psi.size());
+  const int stage = stage_[static_cast<size_t>(k)];
+  length_ = robot_->stage(stage).segment.length;
+  // G = (J^T K_a J) K_psi^+ (1), K_psi symmetric (Hessians); its null directions (delta at a
+  // straight segment) carry no force.
+  const MatX& K = statics::configuration_stiffness(*robot_, sws_, psi, Vec6::Zero());
+  eig_.compute(K);
+  const VecX& lam = eig_.eigenvalues();
+  const double cut = 1e-9 * std::max(1e-300, lam.cwiseAbs().maxCoeff());
+  K_pinv_.setZero();
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(lam[i]) <= cut) continue;
+    K_pinv_.noalias() += (1.0 / lam[i]) * eig_.eigenvectors().col(i) * eig_.eigenvectors().col(i).transpose();
+  }
+  const MatX& J = kinematics::joint_jacobian(*robot_, ws_, psi);
+  JKJ_.noalias() = J.transpose() * sws_.K_a.asDiagonal() * J;
+  G_.noalias() = JKJ_ * K_pinv_;
+  // The base frame of the segment and its twist per proximal coordinate (central differences
+  // of the chain's forward kinematics).
+  kinematics::forward_kinematics(*robot_, ws_, psi);
+  X_0B_ = kinematics::stage_base_frame(*robot_, ws_, stage);
+  J_base_.setZero();
+  const int own = psi_offset_[static_cast<size_t>(k)];
+  constexpr double h = 1e-6;
+  for (int c = 0; c < own; ++c) {
+    psi_fd_ = psi;
+    psi_fd_[c] += h;
+    kinematics::forward_kinematics(*robot_, ws_, psi_fd_);
+    const Pose Xp = kinematics::stage_base_frame(*robot_, ws_, stage);
+    psi_fd_[c] -= 2.0 * h;
+    kinematics::forward_kinematics(*robot_, ws_, psi_fd_);
+    const Pose Xm = kinematics::stage_base_frame(*robot_, ws_, stage);
+    J_base_.block<3, 1>(0, c) = (Xp.p - Xm.p) / (2.0 * h);
+    J_base_.block<3, 1>(3, c) = math::log_so3(Xp.R * Xm.R.transpose()) / (2.0 * h);
+  }
+  kinematics::forward_kinematics(*robot_, ws_, psi);
+  psi_fd_ = psi;  // the configuration fit() reads
+}
+
+double ForceLocator::fit(int k, double sigma, Vec3& F) {
+  const int own = psi_offset_[static_cast<size_t>(k)];
+  const double th = psi_fd_[own], de = psi_fd_[own + 1];
+  const double L = length_;
+  const Vec3 pl = kinematics::segment_frame_at(L, th, de, sigma).p;
+  constexpr double h = 1e-7;
+  const Vec3 d_th = (kinematics::segment_frame_at(L, th + h, de, sigma).p -
+                     kinematics::segment_frame_at(L, th - h, de, sigma).p) / (2.0 * h);
+  const Vec3 d_de = (kinematics::segment_frame_at(L, th, de + h, sigma).p -
+                     kinematics::segment_frame_at(L, th, de - h, sigma).p) / (2.0 * h);
+  const Vec3 r = X_0B_.R * pl;  // the point relative to the base origin, in {0}
+  Jc_t_.setZero();
+  for (int c = 0; c < own; ++c) {
+    const Vec3 v = J_base_.block<3, 1>(0, c) + J_base_.block<3, 1>(3, c).cross(r);
+    Jc_t_.row(c) = v.transpose();
+  }
+  Jc_t_.row(own) = (X_0B_.R * d_th).transpose();
+  Jc_t_.row(own + 1) = (X_0B_.R * d_de).transpose();
+  A_.noalias() = G_ * Jc_t_;
+  const Mat3 N = A_.transpose() * A_;
+  const Vec3 b = A_.transpose() * d_;
+  const Eigen::LDLT<Mat3> ldlt(N);
+  F = ldlt.solve(b);
+  if (!F.allFinite()) F.setZero();
+  tmp_a_.noalias() = A_ * F;
+  tmp_a_ -= d_;
+  return tmp_a_.squaredNorm();
+}
+
+bool ForceLocator::estimate(int k, double t_contact, ForceContactEstimate& out) {
+  out = ForceContactEstimate{};
+  out.segment = k;
+  if (!observable(k) || count_ < 2) return false;
+  const int size = static_cast<int>(ring_.size());
+  const Sample& last = ring_[static_cast<size_t>((head_ - 1 + size) % size)];
+  const Sample& oldest = ring_[static_cast<size_t>((head_ - count_ + size) % size)];
+  const double t_ref = t_contact - options_.before_s;
+  if (oldest.t > t_ref - options_.average_s + 1e-9 || last.t <= t_contact) return false;
+  if (!mean_over(t_ref - options_.average_s, t_ref, tmp_b_)) return false;
+  if (!mean_over(last.t - options_.average_s, last.t, d_)) return false;
+  d_ -= tmp_b_;
+  out.t_before = t_ref;
+  out.t_after = last.t;
+  out.change = d_.norm();
+  if (!(out.change > 0.0)) return false;
+  prepare(k, last.psi);
+  const double L = length_;
+  const int grid = options_.grid;
+  Vec3 F;
+  int j_best = 1;
+  double r_best = std::numeric_limits<double>::infinity();
+  for (int j = 1; j <= grid; ++j) {
+    const double r = fit(k, L * j / grid, F);
+    if (r < r_best) {
+      r_best = r;
+      j_best = j;
+    }
+  }
+  // Golden section in the bracket of the best candidate.
+  double lo = L * (j_best - 1) / grid, hi = L * std::min(grid, j_best + 1) / grid;
+  constexpr double kGolden = 0.6180339887498949;
+  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+  double fa = fit(k, a, F), fb = fit(k, b, F);
+  for (int it = 0; it < 30; ++it) {
+    if (fa < fb) {
+      hi = b;
+      b = a;
+      fb = fa;
+      a = hi - kGolden * (hi - lo);
+      fa = fit(k, a, F);
+    } else {
+      lo = a;
+      a = b;
+      fa = fb;
+      b = lo + kGolden * (hi - lo);
+      fb = fit(k, b, F);
+    }
+  }
+  double sigma = L * j_best / grid;
+  if (std::min(fa, fb) < r_best) {
+    sigma = fa < fb ? a : b;
+    r_best = std::min(fa, fb);
+  }
+  // Gauss-Newton uncertainty: r^2 ~ r_min^2 + (1/2) c (sigma - sigma*)^2, c the curvature.
+  const double hs = 0.5 * L / grid;
+  const double s0 = std::clamp(sigma, hs, L - hs);
+  const double c = (fit(k, s0 + hs, F) - 2.0 * fit(k, s0, F) + fit(k, s0 - hs, F)) / (hs * hs);
+  const double dof = std::max(1, static_cast<int>(d_.size()) - 4);
+  const double s2 = r_best / dof;
+  out.sigma_std = c > 0.0 ? std::min(L, std::sqrt(2.0 * s2 / c)) : L;
+  const double r_at = fit(k, sigma, F);
+  out.sigma = sigma;
+  out.force = F;
+  out.explained = 1.0 - r_at / (out.change * out.change);
+  out.valid = out.explained >= options_.min_explained;
+  return out.valid;
+}
+
+VecX ForceLocator::predicted_change(int k, double sigma, const Vec3& F, const Eigen::Ref<const VecX>& psi) {
+  if (k < 0 || k >= static_cast<int>(stage_.size())) throw InputError("force location: no segment " + std::to_string(k));
+  prepare(k, psi);
+  Vec3 unused;
+  d_.setZero();
+  fit(k, sigma, unused);
+  return A_ * F;
+}
+
+}  // namespace tendril::sensing
