@@ -11,6 +11,7 @@
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/math/trajectory.hpp"
 #include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/force_location.hpp"
 #include "tendril/sensing/jfd.hpp"
 #include "tendril/sensing/smd.hpp"
 #include "tendril/sensing/synthetic.hpp"
@@ -213,6 +214,29 @@ void sensing_bajo3seg_contact_estimate_instant(benchmark::State& state) {
   state.counters["instants"] = static_cast<double>(onsets.size());
 }
 BENCHMARK(sensing_bajo3seg_contact_estimate_instant)->Name("sensing.bajo3seg.contact_estimate_instant");
+
+// Contact location from the load cells (force_location.hpp) on segment 3 at disk 4: the
+// locked-stiffness response G (configuration_stiffness, its pseudo-inverse, J^T K_a J), the base
+// frame's Jacobian, 48 candidate arc lengths, the golden section and the uncertainty; 200 Hz
+// load-cell samples of the modelled change.
+void sensing_bajo3seg_force_locate(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  VecX psi(6);
+  psi << 1.1, 0.3, 1.0, -0.5, 0.9, 0.7;
+  sensing::ForceLocator loc(robot, {});
+  const VecX d = loc.predicted_change(2, 4.0 / 7.0 * 0.045, Vec3(0.2, -0.1, 0.05), psi);
+  const VecX zero = VecX::Zero(6);
+  for (int i = 0; i <= 200; ++i) loc.update(i * 0.005, psi, i * 0.005 < 0.5 ? zero : d);
+  sensing::ForceContactEstimate est;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    loc.estimate(2, 0.4, est);
+    benchmark::DoNotOptimize(est.sigma);
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+  state.counters["sigma_mm"] = est.sigma * 1e3;
+}
+BENCHMARK(sensing_bajo3seg_force_locate)->Name("sensing.bajo3seg.force_locate");
 
 // Default: both contact models searched (kAuto: A2 and elastic); the A2, world-fixed and
 // elastic models alone for comparison under the same load.

@@ -146,6 +146,8 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
                        {"sigma_std", number_json(c.estimate.sigma_std)},
                        {"samples", c.estimate.samples},
                        {"model", sensing::contact_frame_name(c.estimate.frame)},
+                       {"located_by", c.estimate.from_forces ? "load-cells" : "tracker"},
+                       {"sigma_tracker", number_json(c.smd_sigma)},
                        {"theta_c", number_json(c.contact_theta)},
                        {"delta_c", number_json(c.contact_delta)},
                        {"mean_smd", mean_smd}};
@@ -199,14 +201,15 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   }
   smd.print(out, "  ");
   out << "\ndetections\n";
-  Table det({"SEGMENT", "DETECTED", "AT [s]", "ROLE", "DISK", "SIGMA [mm]", "+- [mm]"});
+  Table det({"SEGMENT", "DETECTED", "AT [s]", "ROLE", "DISK", "SIGMA [mm]", "+- [mm]", "FROM"});
   for (const sensing::SegmentAnalysis& s : a.segments) {
     const sensing::SegmentCollision& c = s.collision;
     const bool loc = c.located && c.estimate.valid;
     det.add_row({s.name, c.collision ? "yes" : "no", c.collision ? format_number(c.time, 6) : "-",
                  sensing::segment_role_name(c.role), loc ? "d" + std::to_string(c.estimate.disk) : "-",
                  loc ? format_number(c.estimate.sigma * 1e3, 4) : "-",
-                 loc ? format_number(c.estimate.sigma_std * 1e3, 3) : "-"});
+                 loc ? format_number(c.estimate.sigma_std * 1e3, 3) : "-",
+                 loc ? (c.estimate.from_forces ? "load cells" : "tracker") : "-"});
   }
   det.print(out, "  ");
   if (a.whole_arm) out << "  whole-arm constraint: every segment in contact\n";

@@ -17,9 +17,17 @@ bool ForceLocationOptions::is_valid(std::string* why) const {
     return false;
   };
   if (!(before_s >= 0.0) || !std::isfinite(before_s)) return fail("force_location.before_s: must be >= 0 [s]");
+  if (!(after_s >= 0.0) || !std::isfinite(after_s)) return fail("force_location.after_s: must be >= 0 [s]");
+  if (!(change_level >= 0.0) || !std::isfinite(change_level)) {
+    return fail("force_location.change_level: must be >= 0 [N m] (0: read at after_s)");
+  }
   if (!(average_s >= 0.0) || !std::isfinite(average_s)) return fail("force_location.average_s: must be >= 0 [s]");
   if (grid < 4 || grid > 1000) return fail("force_location.grid: must be in [4, 1000]");
   if (!(min_explained >= 0.0 && min_explained < 1.0)) return fail("force_location.min_explained: must be in [0, 1)");
+  if (!(model_error >= 0.0) || !std::isfinite(model_error)) return fail("force_location.model_error: must be >= 0");
+  if (!(max_std_fraction > 0.0) || !std::isfinite(max_std_fraction)) {
+    return fail("force_location.max_std_fraction: must be > 0");
+  }
   if (!(history_s > 0.0) || !std::isfinite(history_s)) return fail("force_location.history_s: must be > 0 [s]");
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return fail("force_location.rate_hz: must be > 0 [Hz]");
   return true;
@@ -79,7 +87,7 @@ bool ForceLocator::observable(int k) const {
   return k >= 0 && k < static_cast<int>(moving_.size()) && moving_[static_cast<size_t>(k)] >= 4;
 }
 
-bool ForceLocator::mean_over(double t0, double t1, VecX& out) const {
+bool ForceLocator::mean_over(double t0, double t1, VecX& out, const VecX** psi_last) const {
   out.setZero();
   int used = 0;
   const int size = static_cast<int>(ring_.size());
@@ -87,6 +95,7 @@ bool ForceLocator::mean_over(double t0, double t1, VecX& out) const {
     const Sample& s = ring_[static_cast<size_t>((head_ - 1 - i + 2 * size) % size)];
     if (s.t > t1 + 1e-9) continue;
     if (s.t < t0 - 1e-9) break;  // newest first: the rest are older
+    if (used == 0 && psi_last != nullptr) *psi_last = &s.psi;
     out += s.rho;
     ++used;
   }
@@ -172,15 +181,49 @@ bool ForceLocator::estimate(int k, double t_contact, ForceContactEstimate& out) 
   const Sample& last = ring_[static_cast<size_t>((head_ - 1 + size) % size)];
   const Sample& oldest = ring_[static_cast<size_t>((head_ - count_ + size) % size)];
   const double t_ref = t_contact - options_.before_s;
-  if (oldest.t > t_ref - options_.average_s + 1e-9 || last.t <= t_contact) return false;
+  const double t_first = t_contact + options_.after_s;
+  if (oldest.t > t_ref - options_.average_s + 1e-9 || last.t <= t_contact || last.t + 1e-9 < t_first) return false;
   if (!mean_over(t_ref - options_.average_s, t_ref, tmp_b_)) return false;
-  if (!mean_over(last.t - options_.average_s, last.t, d_)) return false;
+  // The reading: the first sample from t_first on whose change reaches change_level (oldest
+  // first), else the latest; at t_first itself without a level (0 with after_s 0: the latest).
+  double t_read = last.t;
+  bool level = false;
+  if (options_.change_level > 0.0 || options_.after_s > 0.0) {
+    for (int i = count_ - 1; i >= 0; --i) {
+      const Sample& s = ring_[static_cast<size_t>((head_ - 1 - i + 2 * size) % size)];
+      if (s.t + 1e-9 < t_first) continue;
+      t_read = s.t;
+      if (options_.change_level <= 0.0) break;
+      mean_over(s.t - options_.average_s, s.t, d_);
+      if ((d_ - tmp_b_).norm() >= options_.change_level) {
+        level = true;
+        break;
+      }
+      t_read = last.t;
+    }
+  }
+  if (!locate_at(k, t_ref, t_read, out)) out.valid = false;
+  // The latest reading too: the one whose fit explains more of its change is kept. A late
+  // reading carries more of a slowly loaded contact; (1) fails on it where the robot has
+  // departed from the command, and its fit then explains less (docs/sensing.md).
+  if (options_.compare_latest && level && t_read < last.t) {
+    ForceContactEstimate late;
+    late.segment = k;
+    if (locate_at(k, t_ref, last.t, late) && (!out.valid || late.explained > out.explained)) out = late;
+  }
+  return out.valid;
+}
+
+bool ForceLocator::locate_at(int k, double t_ref, double t_read, ForceContactEstimate& out) {
+  const VecX* psi_read = nullptr;
+  if (!mean_over(t_read - options_.average_s, t_read, d_, &psi_read)) return false;
+  mean_over(t_ref - options_.average_s, t_ref, tmp_b_);
   d_ -= tmp_b_;
   out.t_before = t_ref;
-  out.t_after = last.t;
+  out.t_after = t_read;
   out.change = d_.norm();
   if (!(out.change > 0.0)) return false;
-  prepare(k, last.psi);
+  prepare(k, *psi_read);
   const double L = length_;
   const int grid = options_.grid;
   Vec3 F;
@@ -223,13 +266,14 @@ bool ForceLocator::estimate(int k, double t_contact, ForceContactEstimate& out) 
   const double s0 = std::clamp(sigma, hs, L - hs);
   const double c = (fit(k, s0 + hs, F) - 2.0 * fit(k, s0, F) + fit(k, s0 - hs, F)) / (hs * hs);
   const double dof = std::max(1, static_cast<int>(d_.size()) - 4);
-  const double s2 = r_best / dof;
+  const double floor = options_.model_error * out.change;
+  const double s2 = std::max(r_best / dof, floor * floor);
   out.sigma_std = c > 0.0 ? std::min(L, std::sqrt(2.0 * s2 / c)) : L;
   const double r_at = fit(k, sigma, F);
   out.sigma = sigma;
   out.force = F;
   out.explained = 1.0 - r_at / (out.change * out.change);
-  out.valid = out.explained >= options_.min_explained;
+  out.valid = out.explained >= options_.min_explained && out.sigma_std <= options_.max_std_fraction * L;
   return out.valid;
 }
 

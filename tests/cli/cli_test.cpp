@@ -17,7 +17,11 @@
 #include <vector>
 
 #include "tendril/model/loader.hpp"
+#include "tendril/kinematics/chain.hpp"
 #include "tendril/sensing/collision_log.hpp"
+#include "tendril/sensing/force_location.hpp"
+#include "tendril/statics/actuation.hpp"
+#include "tendril/statics/workspace.hpp"
 #include "tendril/sensing/synthetic.hpp"
 
 namespace {
@@ -225,6 +229,74 @@ TEST(CliAnalyze, PerSegmentContactModelsMustMatchTheRobotsSegments) {
   EXPECT_NE(r.err.find("no_such_log_xyz.csv"), std::string::npos) << r.err;
 }
 
+TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
+  // The Ch. IV motion (exact poses) with a contact on segment 2 at d3, and load cells carrying
+  // the locked-stiffness response of a force there (force_location.hpp): the estimate says it
+  // came from the load cells and is within a disk, whichever detector fires (the log's load
+  // cells always reach the detector), unless --scenario turns it off.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  tendril::VecX a, b;
+  tendril::sensing::chapter4_trajectory(a, b);
+  const double L = robot.stage(robot.segment_stages()[1]).segment.length;
+  const double sigma = 3.0 * L / 7.0;
+  const tendril::sensing::SyntheticContact contact{1, 2.4, sigma};
+  const tendril::sensing::SyntheticRun run = tendril::sensing::synthetic_run(robot, a, b, 5.0, 125.0, {&contact, 1}, nullptr);
+  tendril::sensing::CollisionLog log;
+  log.t = run.t;
+  log.psi = run.psi;
+  log.has_forces = true;
+  tendril::sensing::ForceLocator model(robot, {});
+  tendril::kinematics::Workspace ws(robot);
+  tendril::statics::StaticsWorkspace sws(robot);
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    log.base.push_back(run.base[i][0]);
+    log.end.push_back(run.end[i]);
+    tendril::VecX tau = tendril::statics::actuation_forces(robot, sws, run.psi[i], tendril::Vec6::Zero());
+    if (run.t[i] >= contact.time) {
+      const tendril::VecX d = model.predicted_change(1, sigma, tendril::Vec3(0.0, 0.4, 0.3), run.psi[i]);
+      const tendril::MatX& J = tendril::kinematics::joint_jacobian(robot, ws, run.psi[i]);
+      tau -= J.transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
+    }
+    log.tau_lc.push_back(tau);
+  }
+  const std::string path = "/tmp/tendril_cli_test_load_cells.csv";
+  {
+    std::ofstream out(path);
+    tendril::sensing::write_collision_log(robot, log, out);
+  }
+  for (const char* detector : {"either", "smd"}) {
+    const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--detector", detector,
+                                  "--contact-model", "elastic,elastic,auto", "--exclude-free"});
+    ASSERT_EQ(r.status, 0) << r.err;
+    const Json j = parse_json(r);
+    const Json& c = j.at("segments").at(1).at("contact");
+    ASSERT_TRUE(c.is_object()) << r.out;
+    EXPECT_EQ(c.at("located_by"), "load-cells") << detector;
+    EXPECT_LE(std::abs(c.at("disk").get<int>() - 3), 1) << r.out;
+    EXPECT_NEAR(c.at("sigma").get<double>(), sigma, L / 7.0) << r.out;
+  }
+  // A scenario with locate_with_load_cells false: Algorithm 5's estimate.
+  const std::string scenario = "/tmp/tendril_cli_test_load_cells.yaml";
+  {
+    std::ofstream out(scenario);
+    out << "name: no-cells\nrobot: bajo3seg\nsensing:\n  collision:\n    enabled: true\n    detectors: either\n"
+           "    locate_with_load_cells: false\n";
+  }
+  const Result off = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--scenario", scenario});
+  ASSERT_EQ(off.status, 0) << off.err;
+  const Json jo = parse_json(off);
+  const Json& c = jo.at("segments").at(1).at("contact");
+  ASSERT_TRUE(c.is_object()) << off.out;
+  EXPECT_EQ(c.at("located_by"), "tracker");
+  EXPECT_EQ(c.at("sigma").get<double>(), c.at("sigma_tracker").get<double>());
+  std::remove(scenario.c_str());
+  // The text table names where the location came from.
+  const Result t = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--detector", "either"});
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("load cells"), std::string::npos) << t.out;
+  std::remove(path.c_str());
+}
+
 TEST(CliAnalyze, EachSegmentIsLocatedWithItsOwnContactModel) {
   // A log of the Ch. IV motion (exact poses) with a contact on segment 2 at d3: the estimate's
   // JSON names the model given for segment 2, whatever the others are.
@@ -254,6 +326,7 @@ TEST(CliAnalyze, EachSegmentIsLocatedWithItsOwnContactModel) {
     const Json& seg2 = j.at("segments").at(1);
     ASSERT_TRUE(seg2.at("contact").is_object()) << r.out;
     EXPECT_EQ(seg2.at("contact").at("model"), models == "elastic,base,elastic" ? "base" : "elastic") << models;
+    EXPECT_EQ(seg2.at("contact").at("located_by"), "tracker") << "no load cells in the log";
     EXPECT_GE(seg2.at("contact").at("disk").get<int>(), 1) << models;
   }
   // --scenario runs a scenario's online detector: a file whose sensing.collision gives segment 2

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 #include <string>
@@ -96,10 +97,14 @@ TEST(ForceLocator, FindsTheArcLengthOfAModelledContactOnSegments2And3) {
       ForceContactEstimate e;
       ASSERT_TRUE(loc.estimate(k, 0.4, e)) << "segment " << k + 1 << " at " << frac;
       EXPECT_NEAR(e.sigma, sigma, 1e-4) << "segment " << k + 1 << " at " << frac;
-      EXPECT_LT((e.force - F).norm(), 1e-3 * F.norm());
       EXPECT_GT(e.explained, 0.999);
-      EXPECT_NEAR(e.change, d.norm(), 1e-12);
       EXPECT_EQ(e.segment, k);
+      // Read where the change first reaches change_level (a mean over average_s that takes in
+      // the step), or at the latest sample when it never does: a part of d, and of F.
+      const double part = e.change / d.norm();
+      EXPECT_LE(part, 1.0 + 1e-12);
+      EXPECT_GE(e.change, (1.0 - 1e-9) * std::min(d.norm(), loc.options().change_level));
+      EXPECT_LT((e.force - part * F).norm(), 1e-3 * part * F.norm());
     }
   }
 }
@@ -112,7 +117,7 @@ TEST(ForceLocator, TheUncertaintyIsCalibratedOnNoisyChanges) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<double> ratio;
-  int covered = 0;
+  int covered = 0, unlocated = 0;
   for (int trial = 0; trial < 40; ++trial) {
     ForceLocator loc(r, {});
     const int k = 1 + trial % 2;
@@ -122,16 +127,24 @@ TEST(ForceLocator, TheUncertaintyIsCalibratedOnNoisyChanges) {
     for (Eigen::Index i = 0; i < d.size(); ++i) d[i] += 0.02 * d0.norm() * noise(rng);
     feed_step(loc, psi, d, 0.4);
     ForceContactEstimate e;
-    ASSERT_TRUE(loc.estimate(k, 0.4, e));
+    if (!loc.estimate(k, 0.4, e)) {  // sigma_std over max_std_fraction L: said, not guessed
+      EXPECT_GT(e.sigma_std, loc.options().max_std_fraction * length(k));
+      ++unlocated;
+      continue;
+    }
     ASSERT_GT(e.sigma_std, 0.0);
     ratio.push_back(std::abs(e.sigma - sigma) / e.sigma_std);
     covered += ratio.back() <= 3.0;
   }
+  EXPECT_LE(unlocated, 8);
   std::sort(ratio.begin(), ratio.end());
-  const double median = 0.5 * (ratio[19] + ratio[20]);
-  EXPECT_GT(median, 0.4);
-  EXPECT_LT(median, 1.6);
-  EXPECT_GE(covered, 32) << covered << " of 40 within 3 sigma_std";
+  const size_t m = ratio.size();
+  const double median = 0.5 * (ratio[(m - 1) / 2] + ratio[m / 2]);
+  EXPECT_GT(median, 0.4) << m << " located";
+  EXPECT_LT(median, 1.6) << m << " located";
+  EXPECT_GE(covered, static_cast<int>(0.8 * m)) << covered << " of " << m << " within 3 sigma_std";
+  std::printf("force location, noisy changes: %d of 40 unlocated, median |error| / sigma_std %.2f, %d of %zu within 3\n",
+              unlocated, median, covered, m);
 }
 
 TEST(ForceLocator, Segment1IsNotObservableAndAnEstimateNeedsTheHistory) {
@@ -185,6 +198,12 @@ TEST(ForceLocator, BadOptionsAndInputsAreErrorsThatNameThem) {
   o = {};
   o.history_s = 0.0;
   EXPECT_NE(message(o).find("force_location.history_s"), std::string::npos);
+  o = {};
+  o.change_level = -1.0;
+  EXPECT_NE(message(o).find("force_location.change_level"), std::string::npos);
+  o = {};
+  o.max_std_fraction = 0.0;
+  EXPECT_NE(message(o).find("force_location.max_std_fraction"), std::string::npos);
   ForceLocator loc(r, {});
   EXPECT_THROW(loc.update(0.0, VecX::Zero(5), VecX::Zero(6)), InputError);
   EXPECT_THROW(loc.predicted_change(3, 0.01, Vec3::UnitX(), bent_psi()), InputError);
@@ -196,19 +215,30 @@ TEST(ForceLocator, BadOptionsAndInputsAreErrorsThatNameThem) {
 }
 
 TEST(ForceLocator, StraightSegmentsAreNoSurprise) {
-  // At the straight configuration delta moves nothing: K_psi is singular there.
+  // At the straight configuration delta moves nothing: K_psi is singular there, and segment 2's
+  // delta row carries no force, so 3 rows are left for 4 unknowns and every sigma fits exactly.
+  // The estimate must say so (no estimate), not pick a sigma with a tiny uncertainty.
   const model::Robot& r = test::bajo3seg();
   VecX psi = bent_psi();
   psi[2] = model::kTheta0;  // segment 2 straight
+  for (const double scale : {1.0, 5.0 / 6.0}) {
+    ForceLocator loc(r, {});
+    const VecX d = scale * loc.predicted_change(1, 0.5 * length(1), Vec3(0.3, 0.2, 0.0), psi);
+    ASSERT_TRUE(d.allFinite());
+    feed_step(loc, psi, d, 0.4);
+    ForceContactEstimate e;
+    EXPECT_FALSE(loc.estimate(1, 0.4, e)) << "sigma " << e.sigma << " +- " << e.sigma_std;
+    EXPECT_TRUE(std::isfinite(e.sigma) && std::isfinite(e.sigma_std));
+    EXPECT_GT(e.sigma_std, loc.options().max_std_fraction * length(1));
+  }
+  // Segment 3 bent, with segment 2 straight: its points still move with 5 coordinates.
   ForceLocator loc(r, {});
-  const double sigma = 0.5 * length(1);
-  const VecX d = loc.predicted_change(1, sigma, Vec3(0.3, 0.2, 0.0), psi);
-  ASSERT_TRUE(d.allFinite());
+  const double sigma = 0.5 * length(2);
+  const VecX d = loc.predicted_change(2, sigma, Vec3(0.3, 0.2, 0.1), psi);
   feed_step(loc, psi, d, 0.4);
   ForceContactEstimate e;
-  ASSERT_TRUE(loc.estimate(1, 0.4, e));
-  EXPECT_TRUE(std::isfinite(e.sigma) && std::isfinite(e.sigma_std));
-  EXPECT_NEAR(e.sigma, sigma, 0.05 * length(1));
+  ASSERT_TRUE(loc.estimate(2, 0.4, e));
+  EXPECT_NEAR(e.sigma, sigma, 1e-3);
 }
 
 TEST(ForceLocator, UpdatesAndEstimatesDoNotAllocate) {

@@ -17,11 +17,13 @@
 // and from segment to segment, and leaving it out puts segment 2's contacts 8-10 mm distal
 // (docs/collision-experiments.md).
 //
-// Estimate: d rho is the change of rho from before_s before the contact instant to the latest
-// sample (each the mean over average_s). For every candidate sigma on segment k the force is
+// Estimate: d rho is the change of rho from before_s before the contact instant to the first
+// instant after it where |d rho| reaches change_level (each the mean over average_s), G and
+// J_c at the command of the later instant. For every candidate sigma on segment k the force is
 // the least-squares fit of (1) (3 unknowns, n equations) and the residual r(sigma) = |d rho -
 // G J_c^T F|; the smallest of `grid` candidates is refined by golden section. sigma_std is the
-// Gauss-Newton uncertainty from the curvature of r^2 at the minimum and s^2 = r^2 / (n - 4).
+// Gauss-Newton uncertainty from the curvature of r^2 at the minimum and s^2 = r^2 / (n - 4),
+// at least (model_error |d rho|)^2.
 // The location is observable when the point moves with at least 4 coordinates (F and sigma:
 // 4 unknowns): on bajo3seg segments 2 and 3, not segment 1 (its two coordinates fit any sigma).
 //
@@ -45,10 +47,24 @@ struct ForceLocationOptions {
   /// are fed with the command's configuration); the estimate then replaces Algorithm 5's sigma.
   bool enabled = true;
   double before_s = 0.05;   ///< the reference sample this long before the contact instant [s]
+  /// The change is read at the first sample, at least after_s after the contact instant, where
+  /// |d rho| reaches change_level (else at the latest sample), with the command of that
+  /// instant. (1) is linear about the command: as the command moves on past a held contact the
+  /// robot departs from it, and a late reading is placed distally; an early one of a slowly
+  /// loaded contact is mostly drift. change_level = 0: read at after_s (0: the latest sample).
+  double after_s = 0.1;
+  double change_level = 0.008;  ///< [N m]
+  /// Also read at the latest sample and keep the reading whose fit explains more of its change.
+  bool compare_latest = true;
   double average_s = 0.025; ///< both ends of the change are means over this span [s]
   int grid = 48;            ///< candidate arc lengths per segment before the refinement
   /// No estimate when the fit of (1) explains less than this fraction of |d rho|^2.
   double min_explained = 0.5;
+  /// Relative error of (1) in |d rho| (the model's, beside the fit's residual): the floor of
+  /// the uncertainty's s, so that a fit that is exact for every sigma (a straight segment's
+  /// delta moves nothing) reads as unlocated rather than as certain.
+  double model_error = 0.01;
+  double max_std_fraction = 0.25;  ///< no estimate when sigma_std exceeds this fraction of L
   double history_s = 2.0;   ///< samples kept [s] (the contact instant must be within them)
   double rate_hz = 200.0;   ///< load-cell rate the history is sized for [Hz]
   bool is_valid(std::string* why) const;
@@ -94,7 +110,9 @@ class ForceLocator {
   };
   void prepare(int k, const Eigen::Ref<const VecX>& psi);  // G, base frame and its Jacobian
   double fit(int k, double sigma, Vec3& F);                // r^2 at sigma
-  bool mean_over(double t0, double t1, VecX& out) const;
+  bool locate_at(int k, double t_ref, double t_read, ForceContactEstimate& out);
+  /// Mean rho of the samples in [t0, t1]; *psi_last: the command of the latest of them.
+  bool mean_over(double t0, double t1, VecX& out, const VecX** psi_last = nullptr) const;
 
   const model::Robot* robot_;
   Options options_;

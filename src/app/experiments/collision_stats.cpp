@@ -253,6 +253,12 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
             .add("contact_model", std::string(sensing::contact_frame_name(e.frame)))
             .add("located_by", std::string(e.from_forces ? "load-cells" : "tracker"))
             .add("sigma_tracker_mm", sigma_tracker * 1e3);
+        if (e.from_forces) {
+          // How the load cells' estimate was read: its instant after the assumed contact and
+          // the share of the change its fit explains.
+          const sensing::ForceContactEstimate& fe = s.detection.force_estimate;
+          row.add("force_read_s", fe.t_after - s.detection.contact_time).add("force_explained", fe.explained);
+        }
       }
       if (k > 0) {
         // A single contact on a distal segment: it alone reads "contact".
