@@ -414,7 +414,11 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   c.contact_time = h0.t;
   c.smd_sigma = c.estimate.sigma;
   c.smd_disk = c.estimate.disk;
-  if (options_.force_location.enabled && force_locator_.observable(k) &&
+  // The load cells' model is one point force: with another segment in contact, its force
+  // changes too and would be read as this one's (Algorithm 5's estimate stays).
+  bool alone = true;
+  for (size_t j = 0; j < segments_.size(); ++j) alone = alone && (j == ki || segments_[j].role != SegmentRole::kContact);
+  if (options_.force_location.enabled && alone && force_locator_.observable(k) &&
       force_locator_.estimate(k, c.contact_time, c.force_estimate)) {
     // The load cells' sigma at the same contact instant; the disk nearest to it.
     ContactEstimate& e = c.estimate;

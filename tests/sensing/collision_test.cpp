@@ -521,6 +521,9 @@ TEST(CollisionDetector, LocatesFromTheLoadCellsWhereTheyObserveTheContact) {
     o.jfd.model = JfdModel::kFraction;  // tau_r = tau_lc: rho is J^T (tau_model - tau_lc)
     o.force_location.enabled = enabled;
     o.force_location.rate_hz = run.rate_hz;
+    // Segment 1's JFD sees segment 2's force first; without the keep rule segment 2's detection
+    // explains it (affected), and segment 2 is the only contact, as the load cells' model needs.
+    o.proximal_onset_keeps_s = 0.0;
     CollisionDetector det(robot, o);
     ForceLocator model(robot, {});
     kinematics::Workspace ws(robot);
@@ -542,6 +545,7 @@ TEST(CollisionDetector, LocatesFromTheLoadCellsWhereTheyObserveTheContact) {
       det.update_forces(run.t[i], run.psi[i], run.psi_dot[i], J[i], tau_lc[i], tau_model);
     }
     EXPECT_EQ(scope.count(), 0u);
+    EXPECT_NE(det.segments()[0].role, SegmentRole::kContact);
     const SegmentCollision& s = det.segments()[1];
     ASSERT_TRUE(s.located && s.estimate.valid) << "enabled " << enabled;
     EXPECT_EQ(s.estimate.from_forces, enabled);
@@ -556,6 +560,43 @@ TEST(CollisionDetector, LocatesFromTheLoadCellsWhereTheyObserveTheContact) {
       EXPECT_EQ(s.estimate.disk, s.smd_disk);
     }
   }
+}
+
+// The load cells' model is one point force: with segment 1 in contact first, segment 2's
+// contact is located by Algorithm 5 (segment 1's force would change with it).
+TEST(CollisionDetector, WithAnotherSegmentInContactTheLoadCellsDoNotLocate) {
+  const model::Robot& robot = test::bajo3seg();
+  // The dual contact of ProximalFirstDetectionsAreSeparateContacts (Fig. IV.10).
+  SyntheticTracker tracker(tracker_options(5));
+  const SyntheticContact cs[] = {{0, 2.0, 3 * length(0) / 7}, {1, 3.0, 4 * length(1) / 7}};
+  const SyntheticRun run = test::chapter4_run(cs, &tracker);
+  CollisionOptions o;
+  o.combination = DetectorCombination::kEither;
+  o.jfd.model = JfdModel::kFraction;
+  o.force_location.rate_hz = run.rate_hz;
+  CollisionDetector det(robot, o);
+  ForceLocator model(robot, {});
+  kinematics::Workspace ws(robot);
+  const VecX tau_model = VecX::Constant(9, -2.0);
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    kinematics::forward_kinematics(robot, ws, run.psi[i]);
+    const MatX J = kinematics::joint_jacobian(robot, ws, run.psi[i]);
+    VecX tau_lc = tau_model;
+    if (run.t[i] >= cs[1].time) {
+      const VecX d = model.predicted_change(1, cs[1].sigma, Vec3(0.0, 0.4, 0.3), run.psi[i]);
+      tau_lc -= J.transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
+    }
+    det.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
+    det.update_forces(run.t[i], run.psi[i], run.psi_dot[i], J, tau_lc, tau_model);
+  }
+  det.finish(run.t.back());
+  ASSERT_EQ(det.segments()[0].role, SegmentRole::kContact);
+  ASSERT_EQ(det.segments()[1].role, SegmentRole::kContact);
+  const SegmentCollision& s = det.segments()[1];
+  ASSERT_TRUE(s.located);
+  EXPECT_FALSE(s.estimate.from_forces);
+  EXPECT_EQ(s.estimate.sigma, s.smd_sigma);
+  EXPECT_FALSE(det.segments()[0].estimate.from_forces) << "segment 1: not observable";
 }
 
 }  // namespace

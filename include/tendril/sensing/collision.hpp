@@ -85,9 +85,10 @@ struct CollisionOptions {
   SmdOptions smd;
   JfdOptions jfd;
   ContactLocationOptions contact;
-  /// Contact location from the load cells (force_location.hpp): where it is observable and the
-  /// load cells are fed with the command (update_forces with psi), its sigma replaces
-  /// Algorithm 5's (ContactEstimate::from_forces); enabled by default.
+  /// Contact location from the load cells (force_location.hpp): where it is observable, the
+  /// load cells are fed with the command (update_forces with psi) and no other segment is in
+  /// contact (the model is one point force), its sigma replaces Algorithm 5's
+  /// (ContactEstimate::from_forces); enabled by default.
   ForceLocationOptions force_location;
   ReactionOptions reaction;
   DetectorCombination combination = DetectorCombination::kSmd;

@@ -84,7 +84,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
               .add("model", sensing::contact_frame_name(e.frame))
               .add("sigma_est_mm", e.sigma * 1e3)
               .add("sigma_std_mm", e.sigma_std * 1e3)
-              .add("disk_error", static_cast<double>(e.disk - disk_true));
+              .add("disk_error", static_cast<double>(e.disk - disk_true))
+              .add("located_by", std::string(e.from_forces ? "load-cells" : "tracker"))
+              .add("sigma_tracker_mm", s.detection.smd_sigma * 1e3);
         } else {
           row.add("estimate", s.detection.collision ? "not located" : "not detected");
         }
@@ -116,6 +118,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
                       "fixed in the tracker frame, elastic: fixed in the tracker frame with the proximal part "
                       "bending under the contact force; docs/sensing.md); --set sensing.collision.contact_model="
                       "auto|base|world|normal|elastic selects the model");
+  res.notes.push_back("located_by: on segments with a proximal segment the load cells' estimate (docs/sensing.md, "
+                      "Contact location from the load cells) gives the disk and sigma, the table stays Algorithm 5's "
+                      "(sigma_tracker_mm); --set sensing.collision.locate_with_load_cells=false gives Algorithm 5's alone");
   return res;
 }
 
