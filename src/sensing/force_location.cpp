@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "tendril/kinematics/segment.hpp"
+#include "tendril/math/minimize.hpp"
 #include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/statics/actuation.hpp"
@@ -238,28 +239,11 @@ bool ForceLocator::locate_at(int k, double t_ref, double t_read, ForceContactEst
   }
   // Golden section in the bracket of the best candidate.
   double lo = L * (j_best - 1) / grid, hi = L * std::min(grid, j_best + 1) / grid;
-  constexpr double kGolden = 0.6180339887498949;
-  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
-  double fa = fit(k, a, F), fb = fit(k, b, F);
-  for (int it = 0; it < 30; ++it) {
-    if (fa < fb) {
-      hi = b;
-      b = a;
-      fb = fa;
-      a = hi - kGolden * (hi - lo);
-      fa = fit(k, a, F);
-    } else {
-      lo = a;
-      a = b;
-      fa = fb;
-      b = lo + kGolden * (hi - lo);
-      fb = fit(k, b, F);
-    }
-  }
-  double sigma = L * j_best / grid;
-  if (std::min(fa, fb) < r_best) {
-    sigma = fa < fb ? a : b;
-    r_best = std::min(fa, fb);
+  double sigma = L * j_best / grid, s_min = sigma;
+  const double r_min = math::golden_section_minimize([&](double s) { return fit(k, s, F); }, lo, hi, 30, s_min);
+  if (r_min < r_best) {
+    sigma = s_min;
+    r_best = r_min;
   }
   // Gauss-Newton uncertainty: r^2 ~ r_min^2 + (1/2) c (sigma - sigma*)^2, c the curvature.
   const double hs = 0.5 * L / grid;

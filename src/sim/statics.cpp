@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "tendril/math/minimize.hpp"
 #include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
 
@@ -1511,28 +1512,12 @@ double StaticsSolver::cell_min_gap(const Obstacle& ob, int seg, int j, double& s
   }
   double lo = std::max(0, i_best - 1) / static_cast<double>(kSamples);
   double hi = std::min(kSamples, i_best + 1) / static_cast<double>(kSamples);
-  constexpr double kGolden = 0.6180339887498949;
-  double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
-  double ga = gap_at(a), gb = gap_at(b);
-  for (int it = 0; it < 24; ++it) {
-    if (ga < gb) {
-      hi = b;
-      b = a;
-      gb = ga;
-      a = hi - kGolden * (hi - lo);
-      ga = gap_at(a);
-    } else {
-      lo = a;
-      a = b;
-      ga = gb;
-      b = lo + kGolden * (hi - lo);
-      gb = gap_at(b);
-    }
-  }
+  double a_min = 0.0;
+  const double g_min = math::golden_section_minimize(gap_at, lo, hi, 24, a_min);
   // g_best holds the ends and the samples; the refinement wins only when deeper.
-  if (std::min(ga, gb) < g_best) {
-    s_at = s0 + (ga < gb ? a : b) * h;
-    return std::min(ga, gb);
+  if (g_min < g_best) {
+    s_at = s0 + a_min * h;
+    return g_min;
   }
   s_at = i_best == kSamples ? result_.node_s[i1] : s0 + (static_cast<double>(i_best) / kSamples) * h;
   return g_best;

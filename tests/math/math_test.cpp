@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "tendril/math/minimize.hpp"
 #include "tendril/math/so3.hpp"
 #include "tendril/math/trajectory.hpp"
 
@@ -61,3 +62,29 @@ TEST(Quintic, RestToRestWithTheRightEndpointsAndVelocity) {
 
 }  // namespace
 }  // namespace tendril::math
+
+namespace {
+
+TEST(GoldenSection, FindsTheMinimumOfAUnimodalFunctionAndCountsItsEvaluations) {
+  int calls = 0;
+  auto f = [&calls](double x) {
+    ++calls;
+    return (x - 0.3) * (x - 0.3) + 2.0;
+  };
+  double x = 0.0;
+  const double fx = tendril::math::golden_section_minimize(f, -1.0, 2.0, 40, x);
+  EXPECT_NEAR(x, 0.3, 1e-7);
+  EXPECT_NEAR(fx, 2.0, 1e-12);
+  EXPECT_EQ(calls, 42);
+  // The bracket shrinks by the golden ratio per step: 3 * 0.618^40 ~ 1.3e-8 after 40.
+  double x10 = 0.0;
+  tendril::math::golden_section_minimize(f, -1.0, 2.0, 10, x10);
+  EXPECT_LT(std::abs(x10 - 0.3), 3.0 * std::pow(tendril::math::kGoldenRatioConjugate, 10));
+  // A minimum at an end of the bracket is approached from inside.
+  double xe = 0.0;
+  tendril::math::golden_section_minimize([](double v) { return v; }, 0.0, 1.0, 30, xe);
+  EXPECT_LT(xe, 1e-5);
+  EXPECT_GT(xe, 0.0);
+}
+
+}  // namespace
