@@ -33,6 +33,7 @@ struct AnalyzeCollisionOptions {
   double jfd_onset_fraction = 0.0;
   bool jfd_extrapolate = false;
   double proximal_onset_keeps = sensing::CollisionOptions{}.proximal_onset_keeps_s;
+  bool tracker_location = false;  // Algorithm 5 alone, not the log's load cells
   std::string scenario;  // non-empty: the detector options of this scenario instead of the flags
 };
 
@@ -53,6 +54,7 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   else if (o.combination == "both") opts.combination = sensing::DetectorCombination::kBoth;
   else throw ArgError("--detector", "must be smd, jfd, either or both, got '" + o.combination + "'");
   opts.smd.zeta = o.zeta;
+  opts.force_location.enabled = !o.tracker_location;
   opts.smd.filter.window = o.window;
   opts.smd.window_q = o.q;
   opts.jfd.window_q = o.q;
@@ -259,12 +261,14 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   CLI::Option* keeps = cmd->add_option("--proximal-onset-keeps", o->proximal_onset_keeps,
                   "A proximal segment detected first keeps its contact when its fired detector's onset "
                   "came this long before the distal one's [s] (default 0.3; 0: off)");
+  cmd->add_flag("--tracker-location", o->tracker_location,
+                "Locate contacts with Algorithm 5 alone (the tracker), not from the log's load cells");
   CLI::Option* scenario = cmd->add_option(
       "--scenario", o->scenario,
       "Run the online detector of this scenario (built-in name or file: its sensing.collision and "
       "plant.tracker) instead of the detector flags");
   for (const char* flag : {"--detector", "--zeta", "--window", "--q", "--epsilon", "--no-baseline", "--contact-model",
-                           "--exclude-free", "--jfd-onset-fraction", "--jfd-extrapolate"}) {
+                           "--exclude-free", "--jfd-onset-fraction", "--jfd-extrapolate", "--tracker-location"}) {
     scenario->excludes(cmd->get_option(flag));
   }
   scenario->excludes(keeps);

@@ -275,6 +275,12 @@ TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
     EXPECT_LE(std::abs(c.at("disk").get<int>() - 3), 1) << r.out;
     EXPECT_NEAR(c.at("sigma").get<double>(), sigma, L / 7.0) << r.out;
   }
+  // --tracker-location: Algorithm 5's estimate.
+  const Result tr = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--detector", "either",
+                                 "--tracker-location"});
+  ASSERT_EQ(tr.status, 0) << tr.err;
+  const Json jt = parse_json(tr);
+  EXPECT_EQ(jt.at("segments").at(1).at("contact").at("located_by"), "tracker") << tr.out;
   // A scenario with locate_with_load_cells false: Algorithm 5's estimate.
   const std::string scenario = "/tmp/tendril_cli_test_load_cells.yaml";
   {
