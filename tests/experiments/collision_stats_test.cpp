@@ -133,6 +133,17 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
     EXPECT_LE(metric(r, "detection_rate_within_1_2s." + s), metric(r, "detection_rate." + s)) << s;
     EXPECT_TRUE(r.metrics.count("disk_within_1." + s)) << s;
     EXPECT_TRUE(r.metrics.count("sigma_error_frac.median." + s)) << s;
+    // Algorithm 5's own figures beside the load cells'; segment 1 is never located by them.
+    EXPECT_TRUE(r.metrics.count("disk_within_1.tracker." + s)) << s;
+    EXPECT_TRUE(r.metrics.count("sigma_error_frac.median.tracker." + s)) << s;
+    const double by_cells = metric(r, "located_by_load_cells." + s);
+    if (s == "seg1") {
+      EXPECT_EQ(by_cells, 0.0);
+      EXPECT_EQ(metric(r, "disk_within_1.tracker.seg1"), metric(r, "disk_within_1.seg1"));
+    } else if (!std::isnan(by_cells)) {
+      EXPECT_GE(by_cells, 0.0) << s;
+      EXPECT_LE(by_cells, 1.0) << s;
+    }
     // The detection rate and the location within one disk by contact force: the bins partition
     // the valid trials, and together they give the overall rates.
     double trials = 0.0, detected = 0.0, near = 0.0;

@@ -3,6 +3,7 @@
 // obstacle placement (detection rate, latency, contact location) and proximal-first dual
 // contacts (discrimination by detection order).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -369,6 +370,10 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   }
   add_check(res, "latency_s.median", "<=", 0.6);
   add_check(res, "dual_discrimination_rate", ">=", 0.9);
+  for (int k = 0; k < std::min(nseg, 2); ++k) {  // the location figures of issue 7 (segments 1-2)
+    add_check(res, "disk_within_1." + seg_name(k), ">=", 0.9);
+    add_check(res, "sigma_error_frac.median." + seg_name(k), "<=", 0.1);
+  }
   res.notes.push_back("bajo3seg on the plant, joint control with compensation, Ch. IV trajectory with both end points "
                       "moved by up to 8 deg; tracker installation and noise drawn per trial; rigid rods "
                       "(radius 2-5 mm) across in the path of a random point from disk 2 to the end disk");
