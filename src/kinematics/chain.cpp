@@ -115,23 +115,48 @@ const Pose& forward_kinematics(const Robot& robot, Workspace& ws,
   return ws.tip;
 }
 
+namespace {
+
+// The twist that coordinate c of stage i gives a point p ({0}) carried by the stage's end frame
+// or beyond: w = R_base w_local, v = R_base v_local + w x (p - o_i), o_i the end frame origin.
+void stage_column(const Robot& robot, const Workspace& ws, int i, int c, const Vec3& p, Vec3& v, Vec3& w) {
+  const auto k = static_cast<size_t>(i);
+  const Mat3& R_base = stage_base_frame(robot, ws, i).R;
+  w = R_base * ws.J_local[k].block<3, 1>(3, c);
+  v = R_base * ws.J_local[k].block<3, 1>(0, c) + w.cross(p - ws.X_0[k].p);
+}
+
+}  // namespace
+
 const Mat6X& task_jacobian(const Robot& robot, Workspace& ws) {
   check_workspace(robot, ws);
-  const Vec3& p_tip = ws.tip.p;
+  Vec3 v, w;
   for (int i = 0; i < robot.num_stages(); ++i) {
     const Stage& st = robot.stage(i);
-    if (st.psi_count == 0) continue;
-    const auto k = static_cast<size_t>(i);
-    const Mat3& R_base = stage_base_frame(robot, ws, i).R;
-    const Vec3 r = p_tip - ws.X_0[k].p;  // stage end frame origin to tip, in {0}
     for (int c = 0; c < st.psi_count; ++c) {
-      const Vec3 w = R_base * ws.J_local[k].block<3, 1>(3, c);
-      const Vec3 v = R_base * ws.J_local[k].block<3, 1>(0, c) + w.cross(r);
+      stage_column(robot, ws, i, c, ws.tip.p, v, w);
       ws.J_task.block<3, 1>(0, st.psi_offset + c) = v;
       ws.J_task.block<3, 1>(3, st.psi_offset + c) = w;
     }
   }
   return ws.J_task;
+}
+
+void base_point_jacobian(const Robot& robot, const Workspace& ws, int stage, const Vec3& p, Eigen::Ref<MatX> J) {
+  check_workspace(robot, ws);
+  if (stage < 0 || stage >= robot.num_stages() || J.rows() != 3 || J.cols() != robot.num_psi()) {
+    throw InputError("base_point_jacobian: stage " + std::to_string(stage) + " and a 3 x " +
+                     std::to_string(robot.num_psi()) + " result are needed");
+  }
+  J.setZero();
+  Vec3 v, w;
+  for (int i = 0; i < stage; ++i) {
+    const Stage& st = robot.stage(i);
+    for (int c = 0; c < st.psi_count; ++c) {
+      stage_column(robot, ws, i, c, p, v, w);
+      J.col(st.psi_offset + c) = v;
+    }
+  }
 }
 
 namespace {

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "tendril/kinematics/chain.hpp"
 #include "tendril/kinematics/segment.hpp"
 #include "tendril/math/minimize.hpp"
-#include "tendril/math/so3.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/statics/actuation.hpp"
 
@@ -57,13 +57,12 @@ ForceLocator::ForceLocator(const model::Robot& robot, const Options& options)
   G_ = MatX::Zero(n, n);
   K_pinv_ = MatX::Zero(n, n);
   JKJ_ = MatX::Zero(n, n);
-  J_base_ = MatX::Zero(6, n);
+  Jc_ = MatX::Zero(3, n);
   A_.resize(n, 3);
-  Jc_t_.resize(n, 3);
   d_ = VecX::Zero(n);
   tmp_a_ = VecX::Zero(n);
   tmp_b_ = VecX::Zero(n);
-  psi_fd_ = VecX::Zero(n);
+  psi_ = VecX::Zero(n);
 }
 
 void ForceLocator::reset() {
@@ -72,8 +71,8 @@ void ForceLocator::reset() {
 }
 
 void ForceLocator::update(double t, const Eigen::Ref<const VecX>& psi, const Eigen::Ref<const VecX>& rho) {
-  if (psi.size() != psi_fd_.size() || rho.size() != psi_fd_.size()) {
-    throw InputError("force location: psi and rho must have " + std::to_string(psi_fd_.size()) + " entries");
+  if (psi.size() != psi_.size() || rho.size() != psi_.size()) {
+    throw InputError("force location: psi and rho must have " + std::to_string(psi_.size()) + " entries");
   }
   if (!psi.allFinite() || !rho.allFinite()) return;  // a bad sample is not kept
   Sample& s = ring_[static_cast<size_t>(head_)];
@@ -123,47 +122,27 @@ void ForceLocator::prepare(int k, const Eigen::Ref<const VecX>& psi) {
   const MatX& J = kinematics::joint_jacobian(*robot_, ws_, psi);
   JKJ_.noalias() = J.transpose() * sws_.K_a.asDiagonal() * J;
   G_.noalias() = JKJ_ * K_pinv_;
-  // The base frame of the segment and its twist per proximal coordinate (central differences
-  // of the chain's forward kinematics).
+  // The frames at psi: the segment's base frame, and the proximal stages' twists that fit()
+  // moves to the point (kinematics::base_point_jacobian).
   kinematics::forward_kinematics(*robot_, ws_, psi);
   X_0B_ = kinematics::stage_base_frame(*robot_, ws_, stage);
-  J_base_.setZero();
-  const int own = psi_offset_[static_cast<size_t>(k)];
-  constexpr double h = 1e-6;
-  for (int c = 0; c < own; ++c) {
-    psi_fd_ = psi;
-    psi_fd_[c] += h;
-    kinematics::forward_kinematics(*robot_, ws_, psi_fd_);
-    const Pose Xp = kinematics::stage_base_frame(*robot_, ws_, stage);
-    psi_fd_[c] -= 2.0 * h;
-    kinematics::forward_kinematics(*robot_, ws_, psi_fd_);
-    const Pose Xm = kinematics::stage_base_frame(*robot_, ws_, stage);
-    J_base_.block<3, 1>(0, c) = (Xp.p - Xm.p) / (2.0 * h);
-    J_base_.block<3, 1>(3, c) = math::log_so3(Xp.R * Xm.R.transpose()) / (2.0 * h);
-  }
-  kinematics::forward_kinematics(*robot_, ws_, psi);
-  psi_fd_ = psi;  // the configuration fit() reads
+  psi_ = psi;  // the configuration fit() reads
 }
 
 double ForceLocator::fit(int k, double sigma, Vec3& F) {
   const int own = psi_offset_[static_cast<size_t>(k)];
-  const double th = psi_fd_[own], de = psi_fd_[own + 1];
   const double L = length_;
-  const Vec3 pl = kinematics::segment_frame_at(L, th, de, sigma).p;
-  constexpr double h = 1e-7;
-  const Vec3 d_th = (kinematics::segment_frame_at(L, th + h, de, sigma).p -
-                     kinematics::segment_frame_at(L, th - h, de, sigma).p) / (2.0 * h);
-  const Vec3 d_de = (kinematics::segment_frame_at(L, th, de + h, sigma).p -
-                     kinematics::segment_frame_at(L, th, de - h, sigma).p) / (2.0 * h);
-  const Vec3 r = X_0B_.R * pl;  // the point relative to the base origin, in {0}
-  Jc_t_.setZero();
-  for (int c = 0; c < own; ++c) {
-    const Vec3 v = J_base_.block<3, 1>(0, c) + J_base_.block<3, 1>(3, c).cross(r);
-    Jc_t_.row(c) = v.transpose();
-  }
-  Jc_t_.row(own) = (X_0B_.R * d_th).transpose();
-  Jc_t_.row(own + 1) = (X_0B_.R * d_de).transpose();
-  A_.noalias() = G_ * Jc_t_;
+  // The arc [0, sigma] is a segment of length sigma bent by (theta0 - theta) sigma / L
+  // (segment_frame_at): its end-disk Jacobian, with d theta_sigma / d theta = sigma / L.
+  const double theta_s = model::kTheta0 - (model::kTheta0 - psi_[own]) * (sigma / L);
+  Pose X_BP;
+  Mat62 J_arc;
+  kinematics::segment_pose_jacobian(sigma, theta_s, psi_[own + 1], X_BP, J_arc);
+  const Vec3 p = X_0B_.transform(X_BP.p);  // the point, in {0}
+  kinematics::base_point_jacobian(*robot_, ws_, stage_[static_cast<size_t>(k)], p, Jc_);
+  Jc_.col(own) = X_0B_.R * ((sigma / L) * J_arc.block<3, 1>(0, 0));
+  Jc_.col(own + 1) = X_0B_.R * J_arc.block<3, 1>(0, 1);
+  A_.noalias() = G_ * Jc_.transpose();
   const Mat3 N = A_.transpose() * A_;
   const Vec3 b = A_.transpose() * d_;
   const Eigen::LDLT<Mat3> ldlt(N);
@@ -218,8 +197,7 @@ bool ForceLocator::estimate(int k, double t_contact, ForceContactEstimate& out) 
 bool ForceLocator::locate_at(int k, double t_ref, double t_read, ForceContactEstimate& out) {
   const VecX* psi_read = nullptr;
   if (!mean_over(t_read - options_.average_s, t_read, d_, &psi_read)) return false;
-  mean_over(t_ref - options_.average_s, t_ref, tmp_b_);
-  d_ -= tmp_b_;
+  d_ -= tmp_b_;  // the reference mean estimate() took
   out.t_before = t_ref;
   out.t_after = t_read;
   out.change = d_.norm();

@@ -140,9 +140,8 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
     if (s == "seg1") {
       EXPECT_EQ(by_cells, 0.0);
       EXPECT_EQ(metric(r, "disk_within_1.tracker.seg1"), metric(r, "disk_within_1.seg1"));
-    } else if (!std::isnan(by_cells)) {
-      EXPECT_GE(by_cells, 0.0) << s;
-      EXPECT_LE(by_cells, 1.0) << s;
+    } else if (s == "seg2") {
+      EXPECT_GT(by_cells, 0.0) << "the load cells locate segment 2's single contacts";
     }
     // The detection rate and the location within one disk by contact force: the bins partition
     // the valid trials, and together they give the overall rates.

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -61,6 +62,39 @@ void expect_jacobians_match(const Robot& robot, int samples, std::uint64_t seed)
 
 TEST(ChainJacobian, TaskAndJointJacobiansMatchFiniteDifferencesOnEveryStageType) {
   expect_jacobians_match(test::synthetic_robot(), 1000, 42);
+}
+
+// A point carried by a stage's base frame: its Jacobian against central differences of the
+// point through the chain, on every stage of the synthetic robot (all stage types).
+TEST(ChainJacobian, BasePointJacobianMatchesFiniteDifferences) {
+  const Robot robot = test::synthetic_robot();
+  std::mt19937_64 rng(7);
+  Workspace ws(robot);
+  const Vec3 offset(0.004, -0.002, 0.003);  // the point in the base frame
+  auto point = [&](const VecX& psi, int stage) {
+    forward_kinematics(robot, ws, psi);
+    const Pose& X = stage_base_frame(robot, ws, stage);
+    return Vec3(X.transform(offset));
+  };
+  MatX J(3, robot.num_psi());
+  for (int sample = 0; sample < 20; ++sample) {
+    const VecX psi = test::random_psi(robot, rng, sample);
+    for (int stage = 0; stage < robot.num_stages(); ++stage) {
+      MatX J_fd = MatX::Zero(3, robot.num_psi());
+      for (int c = 0; c < robot.num_psi(); ++c) {
+        VecX a = psi, b = psi;
+        a[c] += 1e-7;
+        b[c] -= 1e-7;
+        J_fd.col(c) = (point(a, stage) - point(b, stage)) / 2e-7;
+      }
+      const Vec3 p = point(psi, stage);
+      base_point_jacobian(robot, ws, stage, p, J);
+      EXPECT_LT((J - J_fd).norm(), 1e-6 * std::max(1.0, J_fd.norm())) << "stage " << stage << " sample " << sample;
+    }
+  }
+  EXPECT_THROW(base_point_jacobian(robot, ws, robot.num_stages(), Vec3::Zero(), J), InputError);
+  MatX wrong(3, robot.num_psi() + 1);
+  EXPECT_THROW(base_point_jacobian(robot, ws, 0, Vec3::Zero(), wrong), InputError);
 }
 
 // Integrates p' = R e3, R' = R [u]x with RK4 along each segment (u of the constant-curvature

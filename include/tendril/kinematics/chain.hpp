@@ -69,6 +69,13 @@ const Pose& forward_kinematics(const model::Robot& robot, Workspace& ws,
 /// forward_kinematics call. Result in ws.J_task.
 const Mat6X& task_jacobian(const model::Robot& robot, Workspace& ws);
 
+/// Velocity Jacobian (3 x n) of a point p ({0}) carried rigidly by the base frame of `stage`:
+/// the task_jacobian columns of the stages before it, moved from the tip to p; the columns of
+/// the stage itself and of the later ones are zero. Uses the frames of the last
+/// forward_kinematics call. J must be 3 x n. Throws InputError for a bad stage or size.
+void base_point_jacobian(const model::Robot& robot, const Workspace& ws, int stage, const Vec3& p,
+                         Eigen::Ref<MatX> J);
+
 /// Joint Jacobian (m x n) of q(Psi) (II.24-II.25, VI.16), including backbones that pass
 /// through proximal segments, coupled opposing backbones and contact-constrained segments.
 /// Result in ws.J_joint.

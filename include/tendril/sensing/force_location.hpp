@@ -110,6 +110,7 @@ class ForceLocator {
   };
   void prepare(int k, const Eigen::Ref<const VecX>& psi);  // G, base frame and its Jacobian
   double fit(int k, double sigma, Vec3& F);                // r^2 at sigma
+  /// d rho = the mean at t_read - tmp_b_ (the reference mean), fitted at the reading's command.
   bool locate_at(int k, double t_ref, double t_read, ForceContactEstimate& out);
   /// Mean rho of the samples in [t0, t1]; *psi_last: the command of the latest of them.
   bool mean_over(double t0, double t1, VecX& out, const VecX** psi_last = nullptr) const;
@@ -122,9 +123,10 @@ class ForceLocator {
   kinematics::Workspace ws_;
   statics::StaticsWorkspace sws_;
   Eigen::SelfAdjointEigenSolver<MatX> eig_;
-  MatX G_, K_pinv_, JKJ_, J_base_;  // J_base_: 6 x n twist of the segment's base frame
-  Eigen::Matrix<double, Eigen::Dynamic, 3> A_, Jc_t_;
-  VecX d_, tmp_a_, tmp_b_, psi_fd_;
+  MatX G_, K_pinv_, JKJ_, Jc_;  // Jc_: 3 x n point Jacobian J_c(sigma)
+  Eigen::Matrix<double, Eigen::Dynamic, 3> A_;
+  VecX d_, tmp_a_, tmp_b_;  // d rho, the fit's residual, the reference mean before the contact
+  VecX psi_;                // the configuration of the reading (prepare)
   Pose X_0B_;
   double length_ = 0.0;
 };
