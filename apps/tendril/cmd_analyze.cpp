@@ -34,6 +34,7 @@ struct AnalyzeCollisionOptions {
   bool jfd_extrapolate = false;
   double proximal_onset_keeps = sensing::CollisionOptions{}.proximal_onset_keeps_s;
   bool tracker_location = false;  // Algorithm 5 alone, not the log's load cells
+  bool no_identify = false;       // contacts stay on the segments the detectors fired on
   std::string scenario;  // non-empty: the detector options of this scenario instead of the flags
 };
 
@@ -54,7 +55,8 @@ sensing::CollisionOptions detector_options(const AnalyzeCollisionOptions& o) {
   else if (o.combination == "both") opts.combination = sensing::DetectorCombination::kBoth;
   else throw ArgError("--detector", "must be smd, jfd, either or both, got '" + o.combination + "'");
   opts.smd.zeta = o.zeta;
-  opts.force_location.enabled = !o.tracker_location;
+  opts.force_location.locate = !o.tracker_location;
+  opts.force_location.identify = !o.no_identify;
   opts.smd.filter.window = o.window;
   opts.smd.window_q = o.q;
   opts.jfd.window_q = o.q;
@@ -166,6 +168,7 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
                               {"smd_time", optional_time(c.smd_detected, c.smd_time)},
                               {"jfd_time", optional_time(c.jfd_detected, c.jfd_time)},
                               {"role", sensing::segment_role_name(c.role)},
+                              {"identified_from", seg_name(c.identified ? c.identified_from : -1)},
                               {"contact", contact}});
     }
     Json events = Json::array();
@@ -223,6 +226,10 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
         << "  " << sensing::event_kind_name(e.kind);
     if (e.kind == sensing::CollisionEventKind::kContactLocated) {
       out << "  sigma " << format_number(e.value * 1e3, 4) << " mm";
+    } else if (e.kind == sensing::CollisionEventKind::kIdentified) {
+      const sensing::SegmentCollision& c = a.segments[static_cast<size_t>(e.segment)].collision;
+      out << "  by the load cells, from " << a.segments[static_cast<size_t>(c.identified_from)].name
+          << " (residual ratio " << format_number(e.value, 3) << ")";
     }
     out << "\n";
   }
@@ -263,12 +270,15 @@ void setup_analyze(CLI::App& app, Context& ctx) {
                   "came this long before the distal one's [s] (default 0.3; 0: off)");
   cmd->add_flag("--tracker-location", o->tracker_location,
                 "Locate contacts with Algorithm 5 alone (the tracker), not from the log's load cells");
+  cmd->add_flag("--no-identify", o->no_identify,
+                "Keep each contact on the segment its detectors fired on: the log's load cells do not move "
+                "it to a more distal segment whose force they carry");
   CLI::Option* scenario = cmd->add_option(
       "--scenario", o->scenario,
       "Run the online detector of this scenario (built-in name or file: its sensing.collision and "
       "plant.tracker) instead of the detector flags");
   for (const char* flag : {"--detector", "--zeta", "--window", "--q", "--epsilon", "--no-baseline", "--contact-model",
-                           "--exclude-free", "--jfd-onset-fraction", "--jfd-extrapolate", "--tracker-location"}) {
+                           "--exclude-free", "--jfd-onset-fraction", "--jfd-extrapolate", "--tracker-location", "--no-identify"}) {
     scenario->excludes(cmd->get_option(flag));
   }
   scenario->excludes(keeps);

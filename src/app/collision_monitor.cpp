@@ -121,7 +121,9 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.contact.frame = frame_of(c.contact_model);
   for (const std::string& m : c.contact_models) o.contact_models.push_back(frame_of(m));
   o.contact.exclude_free = c.contact_exclude_free;
-  o.force_location.enabled = c.locate_with_load_cells;
+  o.force_location.enabled = c.locate_with_load_cells || c.identify_with_load_cells;
+  o.force_location.locate = c.locate_with_load_cells;
+  o.force_location.identify = c.identify_with_load_cells;
   o.force_location.rate_hz = sc.rates.force;  // the load cells reach the detector at the force rate
   o.jfd_onset_extrapolate = c.jfd_onset_extrapolate;
   const std::string& r = sc.controller.reaction;

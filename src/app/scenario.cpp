@@ -136,7 +136,7 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
        {"enabled", "detectors", "threshold", "window_q", "filter_window", "epsilon",
         "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "baseline_cusum_weight", "cusum_drift", "cusum_limit",
         "distal_explains_s", "onset_explains_s", "proximal_onset_keeps_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
-        "jfd_onset_fraction", "jfd_onset_extrapolate", "locate", "contact_model", "contact_exclude_free", "locate_with_load_cells", "reaction",
+        "jfd_onset_fraction", "jfd_onset_extrapolate", "locate", "contact_model", "contact_exclude_free", "locate_with_load_cells", "identify_with_load_cells", "reaction",
         "stop_affected", "rearm_s", "jfd"}},
       {"sensing.collision.jfd",
        {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
@@ -761,6 +761,7 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   }
   if (const auto x = cm.optional("contact_exclude_free")) o.contact_exclude_free = read_bool(c, *x);
   if (const auto x = cm.optional("locate_with_load_cells")) o.locate_with_load_cells = read_bool(c, *x);
+  if (const auto x = cm.optional("identify_with_load_cells")) o.identify_with_load_cells = read_bool(c, *x);
   if (const auto x = cm.optional("jfd_onset_extrapolate")) o.jfd_onset_extrapolate = read_bool(c, *x);
   if (const auto x = cm.optional("stop_affected")) o.stop_affected = read_bool(c, *x);
   if (const auto x = cm.optional("rearm_s")) o.rearm_s = read_si(c, *x, Sign::kNonNegative);
@@ -1591,6 +1592,7 @@ std::string scenario_to_yaml(const Scenario& s) {
   }
   kv(e, "contact_exclude_free", cs.contact_exclude_free);
   kv(e, "locate_with_load_cells", cs.locate_with_load_cells);
+  kv(e, "identify_with_load_cells", cs.identify_with_load_cells);
   kv(e, "stop_affected", cs.stop_affected);
   kn(e, "rearm_s", cs.rearm_s);
   kn(e, "cusum_drift", cs.cusum_drift);

@@ -46,6 +46,7 @@ const char* event_kind_name(CollisionEventKind kind) {
     case CollisionEventKind::kAffected: return "affected";
     case CollisionEventKind::kWholeArm: return "whole-arm";
     case CollisionEventKind::kContactLocated: return "contact-located";
+    case CollisionEventKind::kIdentified: return "identified";
     case CollisionEventKind::kStop: return "stop";
     case CollisionEventKind::kHoldAll: return "hold-all";
   }
@@ -418,8 +419,10 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   // changes too and would be read as this one's (Algorithm 5's estimate stays).
   bool alone = true;
   for (size_t j = 0; j < segments_.size(); ++j) alone = alone && (j == ki || segments_[j].role != SegmentRole::kContact);
-  if (options_.force_location.enabled && alone && force_locator_.observable(k) &&
-      force_locator_.estimate(k, c.contact_time, c.force_estimate)) {
+  if (alone && identify_distal(k, t)) return;
+  // An identified segment keeps the estimate that placed the contact on it.
+  if (options_.force_location.enabled && options_.force_location.locate && alone && force_locator_.observable(k) &&
+      (c.identified ? c.force_estimate.valid : force_locator_.estimate(k, c.contact_time, c.force_estimate))) {
     // The load cells' sigma at the same contact instant; the disk nearest to it.
     ContactEstimate& e = c.estimate;
     const int N = intervals_[ki];
@@ -433,6 +436,62 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   }
   c.located = true;
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
+}
+
+bool CollisionDetector::identify_distal(int k, double t) {
+  const ForceLocationOptions& fo = options_.force_location;
+  if (!fo.enabled || !fo.identify || !force_locator_.observable(k)) return false;
+  SegmentCollision& c = segments_[static_cast<size_t>(k)];
+  if (c.identified) return false;  // placed here by its own proximal segment's fit: stays
+  // The segment's own fit at Algorithm 5's instant (valid or not: its residual share).
+  ForceContactEstimate own;
+  force_locator_.estimate(k, c.contact_time, own);
+  if (!(own.change > 0.0)) return false;
+  const double own_residual = std::max(0.0, 1.0 - own.explained);  // r^2 / |d rho|^2
+  const double ratio2 = fo.identify_ratio * fo.identify_ratio;
+  int best = -1;
+  double best_residual = ratio2 * own_residual;
+  ForceContactEstimate e, winner;
+  for (int j = k + 1; j < num_segments(); ++j) {
+    if (segments_[static_cast<size_t>(j)].collision || !force_locator_.observable(j)) continue;
+    if (!force_locator_.estimate(j, c.contact_time, e)) continue;
+    // Within one disk interval of its base the point is segment k's end disk (and beyond).
+    if (e.sigma < length_[static_cast<size_t>(j)] / intervals_[static_cast<size_t>(j)]) continue;
+    const double r = std::max(0.0, 1.0 - e.explained);
+    if (r <= best_residual) {
+      best = j;
+      best_residual = r;
+      winner = e;
+    }
+  }
+  if (best < 0) return false;
+  // Segment k was deflected by the contact on segment best.
+  c.role = SegmentRole::kAffected;
+  roles_[static_cast<size_t>(k)] = c.role;
+  c.located = true;
+  c.estimate.valid = false;
+  push_event(t, k, CollisionEventKind::kAffected, 0.0);
+  SegmentCollision& d = segments_[static_cast<size_t>(best)];
+  d.collision = true;
+  d.time = t;
+  d.identified = true;
+  d.identified_from = k;
+  d.role = SegmentRole::kContact;
+  roles_[static_cast<size_t>(best)] = d.role;
+  d.jfd_onset_time = c.contact_time;  // Algorithm 5's instant there when its SMD is quiet
+  d.force_estimate = winner;
+  const double ratio = own_residual > 0.0 ? std::sqrt(best_residual / own_residual) : 0.0;
+  push_event(t, best, CollisionEventKind::kIdentified, ratio);
+  push_event(t, best, CollisionEventKind::kCollision, 0.0);
+  push_event(t, best, CollisionEventKind::kContact, 0.0);
+  if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
+                                 [](SegmentRole r) { return r == SegmentRole::kContact; })) {
+    whole_arm_ = true;
+    push_event(t, -1, CollisionEventKind::kWholeArm, 0.0);
+  }
+  update_reaction(t);
+  try_locate(best, t, true);
+  return true;
 }
 
 void CollisionDetector::finish(double t) {

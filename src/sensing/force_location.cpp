@@ -29,6 +29,9 @@ bool ForceLocationOptions::is_valid(std::string* why) const {
   if (!(max_std_fraction > 0.0) || !std::isfinite(max_std_fraction)) {
     return fail("force_location.max_std_fraction: must be > 0");
   }
+  if (!(identify_ratio > 0.0 && identify_ratio <= 1.0)) {
+    return fail("force_location.identify_ratio: must be in (0, 1]");
+  }
   if (!(history_s > 0.0) || !std::isfinite(history_s)) return fail("force_location.history_s: must be > 0 [s]");
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return fail("force_location.rate_hz: must be > 0 [Hz]");
   return true;

@@ -63,6 +63,7 @@ sensing:
     reaction: stop_segments
     rearm_s: 1.5
     locate_with_load_cells: false
+    identify_with_load_cells: false
     jfd: {xi_floor: 0.003, window_q: 8}
 )";
   const Scenario s = load_scenario_yaml(yaml, "test.yaml", "");
@@ -81,10 +82,18 @@ sensing:
   EXPECT_DOUBLE_EQ(c.jfd_xi_floor, 0.003);
   EXPECT_EQ(c.jfd_window_q, 8);
   EXPECT_FALSE(c.locate_with_load_cells);
+  EXPECT_FALSE(c.identify_with_load_cells);
   EXPECT_FALSE(scenario_detector_options(s).force_location.enabled);
-  EXPECT_TRUE(scenario_detector_options(load_scenario_yaml("name: s\nsensing: {collision: {enabled: true}}\n", "d.yaml", ""))
-                  .force_location.enabled)
-      << "on by default";
+  const sensing::ForceLocationOptions on =
+      scenario_detector_options(load_scenario_yaml("name: s\nsensing: {collision: {enabled: true}}\n", "d.yaml", ""))
+          .force_location;
+  EXPECT_TRUE(on.enabled && on.locate && on.identify) << "on by default";
+  // Identification alone keeps the load cells' history but not their location.
+  const sensing::ForceLocationOptions id = scenario_detector_options(
+      load_scenario_yaml("name: s\nsensing: {collision: {enabled: true, locate_with_load_cells: false}}\n", "i.yaml", ""))
+      .force_location;
+  EXPECT_TRUE(id.enabled && id.identify);
+  EXPECT_FALSE(id.locate);
   // The resolved text loads back to the same section.
   const Scenario t = load_scenario_yaml(s.text, "again.yaml", "");
   EXPECT_EQ(t.sensing.collision.detectors, "both");
@@ -95,6 +104,7 @@ sensing:
   EXPECT_DOUBLE_EQ(t.sensing.collision.gate_wait_s, 0.1);
   EXPECT_DOUBLE_EQ(t.sensing.collision.baseline_cusum_weight, 0.5);
   EXPECT_FALSE(t.sensing.collision.locate_with_load_cells);
+  EXPECT_FALSE(t.sensing.collision.identify_with_load_cells);
 
   auto error_of = [](const std::string& text) {
     try {
@@ -114,6 +124,7 @@ sensing:
       {"baseline_cusum_weight: 1.5", "[0, 1]"},
       {"sigma: 1", "unknown key"},
       {"locate_with_load_cells: maybe", "locate_with_load_cells"},
+      {"identify_with_load_cells: 2", "identify_with_load_cells"},
   };
   for (const auto& [line, fragment] : bad_lines) {
     EXPECT_NE(error_of(std::string("name: s\nsensing:\n  collision:\n    ") + line + "\n").find(fragment),

@@ -229,17 +229,15 @@ TEST(CliAnalyze, PerSegmentContactModelsMustMatchTheRobotsSegments) {
   EXPECT_NE(r.err.find("no_such_log_xyz.csv"), std::string::npos) << r.err;
 }
 
-TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
-  // The Ch. IV motion (exact poses) with a contact on segment 2 at d3, and load cells carrying
-  // the locked-stiffness response of a force there (force_location.hpp): the estimate says it
-  // came from the load cells and is within a disk, whichever detector fires (the log's load
-  // cells always reach the detector), unless --scenario turns it off.
+// A log of the Ch. IV motion (exact poses) with a contact on segment 2 at 3/7 of it for the
+// tracker from 2.4 s, and load cells carrying the locked-stiffness response (force_location.hpp)
+// of a force F at sigma_force on segment `force_segment` from then on.
+void write_load_cell_log(const std::string& path, int force_segment, double sigma_force, const tendril::Vec3& F) {
   const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
   tendril::VecX a, b;
   tendril::sensing::chapter4_trajectory(a, b);
   const double L = robot.stage(robot.segment_stages()[1]).segment.length;
-  const double sigma = 3.0 * L / 7.0;
-  const tendril::sensing::SyntheticContact contact{1, 2.4, sigma};
+  const tendril::sensing::SyntheticContact contact{1, 2.4, 3.0 * L / 7.0};
   const tendril::sensing::SyntheticRun run = tendril::sensing::synthetic_run(robot, a, b, 5.0, 125.0, {&contact, 1}, nullptr);
   tendril::sensing::CollisionLog log;
   log.t = run.t;
@@ -253,17 +251,25 @@ TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
     log.end.push_back(run.end[i]);
     tendril::VecX tau = tendril::statics::actuation_forces(robot, sws, run.psi[i], tendril::Vec6::Zero());
     if (run.t[i] >= contact.time) {
-      const tendril::VecX d = model.predicted_change(1, sigma, tendril::Vec3(0.0, 0.4, 0.3), run.psi[i]);
+      const tendril::VecX d = model.predicted_change(force_segment, sigma_force, F, run.psi[i]);
       const tendril::MatX& J = tendril::kinematics::joint_jacobian(robot, ws, run.psi[i]);
       tau -= J.transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
     }
     log.tau_lc.push_back(tau);
   }
+  std::ofstream out(path);
+  tendril::sensing::write_collision_log(robot, log, out);
+}
+
+TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
+  // Load cells carrying the force of the tracker's contact on segment 2: the estimate says it
+  // came from the load cells and is within a disk, whichever detector fires (the log's load
+  // cells always reach the detector), unless --scenario turns it off.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const double L = robot.stage(robot.segment_stages()[1]).segment.length;
+  const double sigma = 3.0 * L / 7.0;
   const std::string path = "/tmp/tendril_cli_test_load_cells.csv";
-  {
-    std::ofstream out(path);
-    tendril::sensing::write_collision_log(robot, log, out);
-  }
+  write_load_cell_log(path, 1, sigma, tendril::Vec3(0.0, 0.4, 0.3));
   for (const char* detector : {"either", "smd"}) {
     const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--detector", detector,
                                   "--contact-model", "elastic,elastic,auto", "--exclude-free"});
@@ -300,6 +306,44 @@ TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
   const Result t = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--detector", "either"});
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("load cells"), std::string::npos) << t.out;
+  std::remove(path.c_str());
+}
+
+TEST(CliAnalyze, TheLoadCellsPlaceTheContactOnTheSegmentWhoseForceTheyCarry) {
+  // The tracker's contact is on segment 2, the load cells' force on segment 3 at 4/7 of it:
+  // the contact is placed on segment 3 (identified from segment 2, now affected), unless
+  // --no-identify keeps it on segment 2.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const double L3 = robot.stage(robot.segment_stages()[2]).segment.length;
+  const std::string path = "/tmp/tendril_cli_test_identify.csv";
+  write_load_cell_log(path, 2, 4.0 * L3 / 7.0, tendril::Vec3(0.0, 0.2, 0.15));
+  const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = parse_json(r);
+  const Json& s2 = j.at("segments").at(1);
+  const Json& s3 = j.at("segments").at(2);
+  EXPECT_EQ(s2.at("role"), "affected") << r.out;
+  EXPECT_EQ(s3.at("role"), "contact") << r.out;
+  EXPECT_EQ(s3.at("identified_from"), "seg2");
+  EXPECT_TRUE(s2.at("identified_from").is_null());
+  ASSERT_TRUE(s3.at("contact").is_object()) << r.out;
+  EXPECT_EQ(s3.at("contact").at("located_by"), "load-cells");
+  EXPECT_NEAR(s3.at("contact").at("sigma").get<double>(), 4.0 * L3 / 7.0, L3 / 7.0);
+  bool event = false;
+  for (const Json& e : j.at("events")) event = event || (e.at("kind") == "identified" && e.at("segment") == "seg3");
+  EXPECT_TRUE(event) << r.out;
+  const Result off = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--json", "--no-identify"});
+  ASSERT_EQ(off.status, 0) << off.err;
+  const Json jo = parse_json(off);
+  EXPECT_EQ(jo.at("segments").at(1).at("role"), "contact") << off.out;
+  EXPECT_EQ(jo.at("segments").at(2).at("role"), "free") << off.out;
+  const Result t = run_tendril({"analyze", "collision", "bajo3seg", "--log", path});
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("identified  by the load cells, from seg2"), std::string::npos) << t.out;
+  // Beside --scenario the scenario's identify_with_load_cells decides.
+  const Result both = run_tendril({"analyze", "collision", "bajo3seg", "--log", path, "--no-identify", "--scenario",
+                                   "collision-seg2"});
+  EXPECT_NE(both.status, 0);
   std::remove(path.c_str());
 }
 

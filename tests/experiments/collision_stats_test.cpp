@@ -118,6 +118,43 @@ TEST(CollisionTrialOnThePlant, ContactOnSegmentOneIsDetectedWithinAFractionOfASe
   for (size_t k = 1; k < o.segments.size(); ++k) EXPECT_FALSE(o.segments[k].detection.collision);
 }
 
+// collision-stats' seed 1, segment 3, trial 25: an 8 g contact at 24.5 mm of segment 3 that
+// deflects segment 2 more than segment 3 (its lever arm), so only segment 2's detectors fire.
+// The load cells' change is a point force on segment 3: it is placed there and located.
+TEST(CollisionTrialOnThePlant, ALightContactOnSegmentThreeIsPlacedThereByTheLoadCells) {
+  ExperimentOptions eo;
+  for (const bool identify : {true, false}) {
+    std::mt19937_64 rng(derive_seed(1, 3 * 1000003 + 25));
+    experiments::CollisionTrialSpec spec;
+    spec.tracker = experiments::tracker_from_overrides(eo, true);
+    spec.tracker.installation_seed = rng();
+    spec.seed = rng();
+    spec.detector = experiments::detector_from_overrides(eo);
+    spec.detector.force_location.identify = identify;
+    experiments::place_single_contact(bajo3seg(), rng, 2, -1.0, 1.5, 3.5, spec, experiments::TrialWindow::kWholeMotion);
+    const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
+    ASSERT_EQ(o.first_touched, 2);
+    const auto& s2 = o.segments[1].detection;
+    const auto& s3 = o.segments[2].detection;
+    ASSERT_LT(o.segments[2].max_contact_force, 0.01 * 9.80665) << "a light contact";
+    ASSERT_TRUE(s2.collision) << "segment 2's detectors fire";
+    EXPECT_FALSE(s3.smd_detected || s3.jfd_detected) << "segment 3's do not";
+    if (!identify) {
+      EXPECT_EQ(s2.role, sensing::SegmentRole::kContact);
+      EXPECT_FALSE(s3.collision);
+      continue;
+    }
+    EXPECT_EQ(s2.role, sensing::SegmentRole::kAffected);
+    ASSERT_TRUE(s3.collision && s3.identified);
+    EXPECT_EQ(s3.identified_from, 1);
+    EXPECT_EQ(s3.role, sensing::SegmentRole::kContact);
+    EXPECT_GT(s3.time, o.segments[2].contact_time);
+    ASSERT_TRUE(s3.located && s3.estimate.valid && s3.estimate.from_forces);
+    const double L = bajo3seg().stage(bajo3seg().segment_stages()[2]).segment.length;
+    EXPECT_LE(std::abs(s3.estimate.sigma - o.segments[2].contact_sigma), L / 7.0);
+  }
+}
+
 TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   ExperimentOptions o;
   o.trials = 2;
@@ -142,6 +179,10 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
       EXPECT_EQ(metric(r, "disk_within_1.tracker.seg1"), metric(r, "disk_within_1.seg1"));
     } else if (s == "seg2") {
       EXPECT_GT(by_cells, 0.0) << "the load cells locate segment 2's single contacts";
+    }
+    const double identified = metric(r, "identified_by_load_cells." + s);
+    if (s == "seg1") {
+      EXPECT_EQ(identified, 0.0) << "no segment is proximal to segment 1";
     }
     // The detection rate and the location within one disk by contact force: the bins partition
     // the valid trials, and together they give the overall rates.

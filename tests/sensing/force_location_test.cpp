@@ -196,6 +196,11 @@ TEST(ForceLocator, BadOptionsAndInputsAreErrorsThatNameThem) {
   o.min_explained = 1.0;
   EXPECT_NE(message(o).find("force_location.min_explained"), std::string::npos);
   o = {};
+  o.identify_ratio = 0.0;
+  EXPECT_NE(message(o).find("force_location.identify_ratio"), std::string::npos);
+  o.identify_ratio = 1.5;
+  EXPECT_NE(message(o).find("force_location.identify_ratio"), std::string::npos);
+  o = {};
   o.history_s = 0.0;
   EXPECT_NE(message(o).find("force_location.history_s"), std::string::npos);
   o = {};

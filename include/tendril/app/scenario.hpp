@@ -256,6 +256,10 @@ struct CollisionSpec {
   /// Contact location from the load cells where it is observable (segments with a proximal
   /// segment) when the JFD is fed (sensing::CollisionOptions::force_location).
   bool locate_with_load_cells = true;
+  /// A contact the detectors place on a segment with a proximal segment is moved to a more
+  /// distal segment whose point force explains the load cells' change much better
+  /// (sensing::ForceLocationOptions::identify).
+  bool identify_with_load_cells = true;
   /// The JFD's onset extrapolated along its ramp, and the earlier of it and the SMD's as
   /// Algorithm 5's instant (sensing::CollisionOptions::jfd_onset_extrapolate).
   bool jfd_onset_extrapolate = false;

@@ -66,12 +66,13 @@ enum class CollisionEventKind {
   kAffected,        ///< classified as deflected by a distal contact
   kWholeArm,        ///< every segment in contact (segment = -1)
   kContactLocated,  ///< Algorithm 5 finished; value = sigma [m]
+  kIdentified,      ///< the load cells placed the contact on this segment; value = residual ratio
   kStop,            ///< the reaction stops the segment
   kHoldAll,         ///< the reaction holds the whole robot (segment = -1)
 };
 
 /// "smd-detected", "jfd-detected", "collision", "contact", "affected", "whole-arm",
-/// "contact-located", "stop", "hold-all".
+/// "contact-located", "identified", "stop", "hold-all".
 const char* event_kind_name(CollisionEventKind kind);
 
 struct CollisionEvent {
@@ -157,6 +158,10 @@ struct SegmentCollision {
   double smd_sigma = 0.0;                 ///< Algorithm 5's refined sigma (the tracker's) [m]
   int smd_disk = 0;                       ///< Algorithm 5's disk
   ForceContactEstimate force_estimate;    ///< the load cells' estimate (valid when it was made)
+  /// The load cells placed the contact here (ForceLocationOptions::identify): the detectors
+  /// fired on the more proximal segment identified_from, whose role became kAffected.
+  bool identified = false;
+  int identified_from = -1;
 };
 
 class CollisionDetector {
@@ -214,6 +219,7 @@ class CollisionDetector {
   void push_event(double t, int segment, CollisionEventKind kind, double value);
   void combine(int k, double t);
   void try_locate(int k, double t, bool force);
+  bool identify_distal(int k, double t);
   long smd_onset(int k) const;
   bool smd_rising(int k) const;
   void update_reaction(double t);

@@ -43,9 +43,12 @@
 namespace tendril::sensing {
 
 struct ForceLocationOptions {
-  /// Locate from the load cells on the segments where it is observable (and the load cells
-  /// are fed with the command's configuration); the estimate then replaces Algorithm 5's sigma.
+  /// Keep the load cells' history (fed with the command's configuration) for `locate` and
+  /// `identify`; false: neither.
   bool enabled = true;
+  /// Locate from the load cells on the segments where it is observable; the estimate then
+  /// replaces Algorithm 5's sigma.
+  bool locate = true;
   double before_s = 0.05;   ///< the reference sample this long before the contact instant [s]
   /// The change is read at the first sample, at least after_s after the contact instant, where
   /// |d rho| reaches change_level (else at the latest sample), with the command of that
@@ -65,6 +68,14 @@ struct ForceLocationOptions {
   /// delta moves nothing) reads as unlocated rather than as certain.
   double model_error = 0.01;
   double max_std_fraction = 0.25;  ///< no estimate when sigma_std exceeds this fraction of L
+  /// Which segment (CollisionOptions, docs/sensing.md "Which segment touches, from the load
+  /// cells"): a contact classified on an observable segment k is placed on a more distal
+  /// segment j not yet in collision when j's fit leaves at most identify_ratio of k's residual
+  /// |d rho - G J_c^T F| and its sigma is at least one disk interval from j's base (closer, j's
+  /// point is k's end disk). A light contact on a distal segment deflects the proximal ones
+  /// more than its own (its lever arm), so their detectors fire first or alone.
+  bool identify = true;
+  double identify_ratio = 0.5;
   double history_s = 2.0;   ///< samples kept [s] (the contact instant must be within them)
   double rate_hz = 200.0;   ///< load-cell rate the history is sized for [Hz]
   bool is_valid(std::string* why) const;

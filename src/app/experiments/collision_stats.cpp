@@ -62,14 +62,16 @@ std::string detections_text(const model::Robot& robot, const CollisionTrialOutco
   return s.empty() ? "none" : s;
 }
 
-// Which detectors fired on each segment: "seg1:smd seg2:smd:jfd".
+// Which detectors fired on each segment, and where the load cells placed a contact:
+// "seg1:smd seg2:smd:jfd seg3:load-cells".
 std::string detected_by_text(const model::Robot& robot, const CollisionTrialOutcome& o) {
   std::string s;
   for (size_t k = 0; k < o.segments.size(); ++k) {
     const sensing::SegmentCollision& d = o.segments[k].detection;
-    if (!d.smd_detected && !d.jfd_detected) continue;
+    if (!d.smd_detected && !d.jfd_detected && !d.identified) continue;
     if (!s.empty()) s += ' ';
-    s += robot.stage(robot.segment_stages()[k]).name + (d.smd_detected ? ":smd" : "") + (d.jfd_detected ? ":jfd" : "");
+    s += robot.stage(robot.segment_stages()[k]).name + (d.smd_detected ? ":smd" : "") + (d.jfd_detected ? ":jfd" : "") +
+         (d.identified ? ":load-cells" : "");
   }
   return s.empty() ? "none" : s;
 }
@@ -175,7 +177,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
-    int within1_tracker = 0, by_forces = 0;
+    int within1_tracker = 0, by_forces = 0, identified = 0;
     std::vector<double> sigma_err, sigma_err_tracker, found_force, missed_force;
     std::array<int, kForceBins.size()> bin_trials{}, bin_detected{}, bin_within1{};
     for (int i = 0; i < n; ++i) {
@@ -214,6 +216,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       row.add("max_contact_force_g", s.max_contact_force / kGram);
       const bool det = detected_after_contact(s);
       detected += det;
+      identified += det && s.detection.identified;
       detected_soon += det && s.detection.time - s.contact_time <= kSoonS;
       (det ? found_force : missed_force).push_back(s.max_contact_force / kGram);
       const size_t bin = force_bin(s.max_contact_force / kGram);
@@ -278,6 +281,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     res.metrics["detection_rate." + nm] = touched > 0 ? static_cast<double>(detected) / touched : kNaN;
     res.metrics["detection_rate_within_1_2s." + nm] =
         touched > 0 ? static_cast<double>(detected_soon) / touched : kNaN;
+    // Detected contacts that the load cells placed here from a proximal segment's detection.
+    res.metrics["identified_by_load_cells." + nm] = detected > 0 ? static_cast<double>(identified) / detected : kNaN;
     res.metrics["detection_rate_any." + nm] = touched > 0 ? static_cast<double>(detected_any) / touched : kNaN;
     res.metrics["disk_within_1." + nm] = located > 0 ? static_cast<double>(within1) / touched : kNaN;
     res.metrics["located_rate." + nm] = touched > 0 ? static_cast<double>(located) / touched : kNaN;
