@@ -419,10 +419,12 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   // changes too and would be read as this one's (Algorithm 5's estimate stays).
   bool alone = true;
   for (size_t j = 0; j < segments_.size(); ++j) alone = alone && (j == ki || segments_[j].role != SegmentRole::kContact);
-  if (alone && identify_distal(k, t)) return;
+  bool fitted = false;  // identify_distal fitted this segment's change already
+  if (alone && identify_distal(k, t, fitted)) return;
   // An identified segment keeps the estimate that placed the contact on it.
   if (options_.force_location.enabled && options_.force_location.locate && alone && force_locator_.observable(k) &&
-      (c.identified ? c.force_estimate.valid : force_locator_.estimate(k, c.contact_time, c.force_estimate))) {
+      (c.identified || fitted ? c.force_estimate.valid
+                              : force_locator_.estimate(k, c.contact_time, c.force_estimate))) {
     // The load cells' sigma at the same contact instant; the disk nearest to it.
     ContactEstimate& e = c.estimate;
     const int N = intervals_[ki];
@@ -438,31 +440,37 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
 }
 
-bool CollisionDetector::identify_distal(int k, double t) {
+bool CollisionDetector::identify_distal(int k, double t, bool& fitted) {
   const ForceLocationOptions& fo = options_.force_location;
-  if (!fo.enabled || !fo.identify || !force_locator_.observable(k)) return false;
+  if (!fo.enabled || !fo.identify) return false;
   SegmentCollision& c = segments_[static_cast<size_t>(k)];
   if (c.identified) return false;  // placed here by its own proximal segment's fit: stays
-  // The segment's own fit at Algorithm 5's instant (valid or not: its residual share).
-  ForceContactEstimate own;
-  force_locator_.estimate(k, c.contact_time, own);
-  if (!(own.change > 0.0)) return false;
-  const double own_residual = std::max(0.0, 1.0 - own.explained);  // r^2 / |d rho|^2
+  // The fits at Algorithm 5's instant, from segment k on: a candidate j must leave at most
+  // identify_ratio of the residual of every observable segment from k to j - 1 (valid fits or
+  // not: their residual shares r^2 / |d rho|^2). Segment k itself, when it is not observable
+  // (its coordinates fit any sigma), has no fit to compare with; the segments between do.
   const double ratio2 = fo.identify_ratio * fo.identify_ratio;
+  double reference = std::numeric_limits<double>::infinity();  // smallest residual share so far
   int best = -1;
-  double best_residual = ratio2 * own_residual;
-  ForceContactEstimate e, winner;
-  for (int j = k + 1; j < num_segments(); ++j) {
-    if (segments_[static_cast<size_t>(j)].collision || !force_locator_.observable(j)) continue;
-    if (!force_locator_.estimate(j, c.contact_time, e)) continue;
-    // Within one disk interval of its base the point is segment k's end disk (and beyond).
-    if (e.sigma < length_[static_cast<size_t>(j)] / intervals_[static_cast<size_t>(j)]) continue;
+  double best_residual = 0.0, best_reference = 0.0;
+  ForceContactEstimate other, winner;
+  for (int j = k; j < num_segments(); ++j) {
+    if (!force_locator_.observable(j)) continue;
+    ForceContactEstimate& e = j == k ? c.force_estimate : other;  // segment k's is kept
+    force_locator_.estimate(j, c.contact_time, e);
+    fitted = fitted || j == k;
+    if (!(e.change > 0.0)) return false;  // no change to read
     const double r = std::max(0.0, 1.0 - e.explained);
-    if (r <= best_residual) {
+    // Within one disk interval of its base the point is the end disk of the segment before.
+    const bool candidate = j > k && e.valid && !segments_[static_cast<size_t>(j)].collision &&
+                           e.sigma >= length_[static_cast<size_t>(j)] / intervals_[static_cast<size_t>(j)];
+    if (candidate && std::isfinite(reference) && r <= ratio2 * reference && (best < 0 || r < best_residual)) {
       best = j;
       best_residual = r;
+      best_reference = reference;
       winner = e;
     }
+    reference = std::min(reference, r);
   }
   if (best < 0) return false;
   // Segment k was deflected by the contact on segment best.
@@ -480,7 +488,7 @@ bool CollisionDetector::identify_distal(int k, double t) {
   roles_[static_cast<size_t>(best)] = d.role;
   d.jfd_onset_time = c.contact_time;  // Algorithm 5's instant there when its SMD is quiet
   d.force_estimate = winner;
-  const double ratio = own_residual > 0.0 ? std::sqrt(best_residual / own_residual) : 0.0;
+  const double ratio = best_reference > 0.0 ? std::sqrt(best_residual / best_reference) : 0.0;
   push_event(t, best, CollisionEventKind::kIdentified, ratio);
   push_event(t, best, CollisionEventKind::kCollision, 0.0);
   push_event(t, best, CollisionEventKind::kContact, 0.0);

@@ -562,69 +562,83 @@ TEST(CollisionDetector, LocatesFromTheLoadCellsWhereTheyObserveTheContact) {
   }
 }
 
-// The tracker sees segment 2 deflected (a contact there for its detector), the load cells the
-// locked-stiffness response to a force on segment 3: their pattern places the contact on
-// segment 3 (identified from segment 2, which becomes affected) and locates it, without
-// allocating; with identify off segment 2 keeps the contact.
+// The tracker sees segment `seen` deflected (a contact there for its detector), the load cells
+// the locked-stiffness response to a force on segment `loaded`.
+struct IdentifyCase {
+  int seen, loaded;
+  int expected;  // the segment in contact afterwards
+};
+
+// The load cells' pattern places the contact on segment 3 (identified from the segment the
+// tracker saw, which becomes affected) and locates it, without allocating; with identify off
+// the tracker's segment keeps the contact. Segment 1 is not observable: a force on segment 2
+// stays on segment 1 (nothing compares segment 2's fit with), one on segment 3 moves there
+// past segment 2's fit.
 TEST(CollisionDetector, TheLoadCellsPlaceAContactOnTheDistalSegmentWhoseForceTheyCarry) {
   const model::Robot& robot = test::bajo3seg();
-  const SyntheticContact c{1, 2.0, 3 * length(1) / 7};
-  const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
-  const double sigma3 = 4 * length(2) / 7;
-  ForceLocator model(robot, {});
-  kinematics::Workspace ws(robot);
-  const VecX tau_model = VecX::Constant(9, -2.0);
-  std::vector<VecX> tau_lc(run.t.size());
-  std::vector<MatX> J(run.t.size());
-  for (size_t i = 0; i < run.t.size(); ++i) {
-    kinematics::forward_kinematics(robot, ws, run.psi[i]);
-    J[i] = kinematics::joint_jacobian(robot, ws, run.psi[i]);
-    tau_lc[i] = tau_model;
-    if (run.t[i] >= c.time) {
-      const VecX d = model.predicted_change(2, sigma3, Vec3(0.0, 0.2, 0.15), run.psi[i]);
-      tau_lc[i] -= J[i].transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
-    }
-  }
-  for (const bool identify : {true, false}) {
-    CollisionOptions o;
-    o.combination = DetectorCombination::kSmd;  // the detectors fire on segment 2 alone
-    o.jfd.model = JfdModel::kFraction;
-    o.force_location.rate_hz = run.rate_hz;
-    o.force_location.identify = identify;
-    CollisionDetector det(robot, o);
-    testing::AllocationScope scope;
+  for (const IdentifyCase& ic : {IdentifyCase{1, 2, 2}, IdentifyCase{0, 2, 2}, IdentifyCase{0, 1, 0}}) {
+    const SyntheticContact c{ic.seen, 2.0, 3 * length(ic.seen) / 7};
+    const SyntheticRun run = test::chapter4_run({&c, 1}, nullptr);
+    const double sigma = 4 * length(ic.loaded) / 7;
+    ForceLocator model(robot, {});
+    kinematics::Workspace ws(robot);
+    const VecX tau_model = VecX::Constant(9, -2.0);
+    std::vector<VecX> tau_lc(run.t.size());
+    std::vector<MatX> J(run.t.size());
     for (size_t i = 0; i < run.t.size(); ++i) {
-      det.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
-      det.update_forces(run.t[i], run.psi[i], run.psi_dot[i], J[i], tau_lc[i], tau_model);
+      kinematics::forward_kinematics(robot, ws, run.psi[i]);
+      J[i] = kinematics::joint_jacobian(robot, ws, run.psi[i]);
+      tau_lc[i] = tau_model;
+      if (run.t[i] >= c.time) {
+        const VecX d = model.predicted_change(ic.loaded, sigma, Vec3(0.0, 0.2, 0.15), run.psi[i]);
+        tau_lc[i] -= J[i].transpose().completeOrthogonalDecomposition().pseudoInverse() * d;
+      }
     }
-    EXPECT_EQ(scope.count(), 0u);
-    const SegmentCollision& s2 = det.segments()[1];
-    const SegmentCollision& s3 = det.segments()[2];
-    ASSERT_TRUE(s2.smd_detected);
-    EXPECT_FALSE(s3.smd_detected);
-    if (!identify) {
-      EXPECT_EQ(s2.role, SegmentRole::kContact);
-      EXPECT_FALSE(s3.collision);
-      continue;
+    for (const bool identify : {true, false}) {
+      SCOPED_TRACE("seen " + std::to_string(ic.seen) + " loaded " + std::to_string(ic.loaded) +
+                   (identify ? " identify" : ""));
+      CollisionOptions o;
+      o.combination = DetectorCombination::kSmd;  // the detectors fire on the tracker's segment
+      o.jfd.model = JfdModel::kFraction;
+      o.force_location.rate_hz = run.rate_hz;
+      o.force_location.identify = identify;
+      CollisionDetector det(robot, o);
+      testing::AllocationScope scope;
+      for (size_t i = 0; i < run.t.size(); ++i) {
+        det.update_tracker(run.t[i], run.psi[i], run.psi_dot[i], run.base[i], run.end[i]);
+        det.update_forces(run.t[i], run.psi[i], run.psi_dot[i], J[i], tau_lc[i], tau_model);
+      }
+      EXPECT_EQ(scope.count(), 0u);
+      const SegmentCollision& seen = det.segments()[static_cast<size_t>(ic.seen)];
+      ASSERT_TRUE(seen.smd_detected);
+      const int expected = identify ? ic.expected : ic.seen;
+      for (int k = 0; k < 3; ++k) {
+        const SegmentCollision& s = det.segments()[static_cast<size_t>(k)];
+        EXPECT_EQ(s.role == SegmentRole::kContact, k == expected) << k;
+        EXPECT_EQ(s.identified, k == expected && expected != ic.seen) << k;
+        if (k != ic.seen) {
+          EXPECT_FALSE(s.smd_detected) << k;
+        }
+      }
+      if (expected == ic.seen) continue;
+      EXPECT_EQ(seen.role, SegmentRole::kAffected);
+      EXPECT_FALSE(seen.estimate.valid);
+      const SegmentCollision& s = det.segments()[static_cast<size_t>(expected)];
+      ASSERT_TRUE(s.collision);
+      EXPECT_EQ(s.identified_from, ic.seen);
+      EXPECT_GE(s.time, seen.time);
+      ASSERT_TRUE(s.located && s.estimate.valid);
+      EXPECT_TRUE(s.estimate.from_forces);
+      EXPECT_NEAR(s.estimate.sigma, sigma, 1e-3);
+      EXPECT_EQ(s.estimate.disk, 4);
+      const auto identified = std::find_if(det.events().begin(), det.events().end(), [](const CollisionEvent& e) {
+        return e.kind == CollisionEventKind::kIdentified;
+      });
+      ASSERT_NE(identified, det.events().end());
+      EXPECT_EQ(identified->segment, expected);
+      EXPECT_LT(identified->value, o.force_location.identify_ratio);
+      EXPECT_EQ(std::string(event_kind_name(identified->kind)), "identified");
     }
-    EXPECT_EQ(s2.role, SegmentRole::kAffected);
-    EXPECT_FALSE(s2.estimate.valid);
-    ASSERT_TRUE(s3.collision);
-    EXPECT_EQ(s3.role, SegmentRole::kContact);
-    EXPECT_TRUE(s3.identified);
-    EXPECT_EQ(s3.identified_from, 1);
-    EXPECT_GE(s3.time, s2.time);
-    ASSERT_TRUE(s3.located && s3.estimate.valid);
-    EXPECT_TRUE(s3.estimate.from_forces);
-    EXPECT_NEAR(s3.estimate.sigma, sigma3, 1e-3);
-    EXPECT_EQ(s3.estimate.disk, 4);
-    const auto identified = std::find_if(det.events().begin(), det.events().end(), [](const CollisionEvent& e) {
-      return e.kind == CollisionEventKind::kIdentified;
-    });
-    ASSERT_NE(identified, det.events().end());
-    EXPECT_EQ(identified->segment, 2);
-    EXPECT_LT(identified->value, o.force_location.identify_ratio);
-    EXPECT_EQ(std::string(event_kind_name(identified->kind)), "identified");
   }
 }
 

@@ -219,7 +219,9 @@ class CollisionDetector {
   void push_event(double t, int segment, CollisionEventKind kind, double value);
   void combine(int k, double t);
   void try_locate(int k, double t, bool force);
-  bool identify_distal(int k, double t);
+  /// ForceLocationOptions::identify: moves segment k's contact to a more distal segment; fitted
+  /// is set when segment k's own fit was made (into its force_estimate).
+  bool identify_distal(int k, double t, bool& fitted);
   long smd_onset(int k) const;
   bool smd_rising(int k) const;
   void update_reaction(double t);

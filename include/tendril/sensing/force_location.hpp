@@ -68,12 +68,15 @@ struct ForceLocationOptions {
   /// delta moves nothing) reads as unlocated rather than as certain.
   double model_error = 0.01;
   double max_std_fraction = 0.25;  ///< no estimate when sigma_std exceeds this fraction of L
-  /// Which segment (CollisionOptions, docs/sensing.md "Which segment touches, from the load
-  /// cells"): a contact classified on an observable segment k is placed on a more distal
-  /// segment j not yet in collision when j's fit leaves at most identify_ratio of k's residual
-  /// |d rho - G J_c^T F| and its sigma is at least one disk interval from j's base (closer, j's
-  /// point is k's end disk). A light contact on a distal segment deflects the proximal ones
-  /// more than its own (its lever arm), so their detectors fire first or alone.
+  /// Which segment (CollisionDetector, docs/sensing.md "Which segment touches, from the load
+  /// cells"): a contact classified on segment k is placed on a more distal segment j not yet in
+  /// collision when j's fit is valid, its sigma at least one disk interval from j's base
+  /// (closer, the point is the end disk of the segment before), and its residual
+  /// |d rho - G J_c^T F| at most identify_ratio of that of every observable segment from k to
+  /// j - 1. Segment 1 of bajo3seg is not observable: a contact detected there can move to
+  /// segment 3 past segment 2's fit, not to segment 2. A light contact on a distal segment
+  /// deflects the proximal ones more than its own (its lever arm), so their detectors fire
+  /// first or alone.
   bool identify = true;
   double identify_ratio = 0.5;
   double history_s = 2.0;   ///< samples kept [s] (the contact instant must be within them)
