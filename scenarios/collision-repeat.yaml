@@ -11,11 +11,10 @@
 # this scenario's: 0.072 s, one tracker sample over; docs/collision-experiments.md).
 name: collision-repeat
 description: "Segment 2 strikes a rigid sphere ten times (back-and-forth along the Ch. IV path); spread of the SMD detection instants"
-robot: bajo3seg
+extends: collision-free    # robot, trajectory, controller and detector (scenarios/collision-free.yaml)
 units: mm
 angles: deg
 duration: 21
-seed: 1
 environment:
   obstacles:
     - type: sphere
@@ -23,9 +22,6 @@ environment:
       center: [34.6, -18.0, 64.8]
       radius: 8
       stiffness: 0      # rigid
-controller:
-  type: joint
-  compensation: true
 trajectory:
   type: waypoints
   from: [63.429, 14.285, 63.429, -14.285, 63.429, 45]
@@ -54,14 +50,6 @@ trajectory:
     - [63.429, 14.285, 63.429, -14.285, 63.429, 45]
 sensing:
   collision:
-    enabled: true
-    detectors: either
-    reaction: none
-    # Algorithm 5 as collision-stats measures it on bajo3seg (docs/collision-experiments.md)
-    contact_model: [elastic, elastic, auto]
-    contact_exclude_free: true
-    jfd_onset_fraction: 0.5
-    jfd_onset_extrapolate: true
     rearm_s: 1.2
 checks:
   - {metric: contact.impacts.seg2, op: "==", limit: 10}

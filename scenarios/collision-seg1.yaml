@@ -4,11 +4,9 @@
 # 4 mm or more clear of it. No reaction: the detector watches, Algorithm 5 locates the contact.
 name: collision-seg1
 description: "Ch. IV trajectory, joint control, online SMD: a rigid sphere meets disk d5 of segment 1 at about 2.0 s"
-robot: bajo3seg
+extends: collision-free    # robot, trajectory, controller and detector (scenarios/collision-free.yaml)
 units: mm
 angles: deg
-duration: 6
-seed: 1
 environment:
   obstacles:
     - type: sphere
@@ -16,26 +14,6 @@ environment:
       center: [11.0, -8.4, 33.5]
       radius: 5
       stiffness: 0      # rigid
-controller:
-  type: joint
-  compensation: true
-trajectory:
-  type: quintic
-  # Psi order of bajo3seg: seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta
-  from: [72, 0, 72, 0, 72, 45]
-  to: [45, 45, 45, -45, 45, 45]
-  start: 0
-  duration: 5
-sensing:
-  collision:
-    enabled: true
-    detectors: either
-    reaction: none
-    # Algorithm 5 as collision-stats measures it on bajo3seg (docs/collision-experiments.md)
-    contact_model: [elastic, elastic, auto]
-    contact_exclude_free: true
-    jfd_onset_fraction: 0.5
-    jfd_onset_extrapolate: true
 checks:
   - {metric: smd.detected.seg1, op: "==", limit: 1}
   - {metric: smd.false_alarms, op: "==", limit: 0}

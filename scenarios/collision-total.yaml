@@ -5,11 +5,9 @@
 # classified "contact" is the whole-arm constraint. No reaction (see collision-dual).
 name: collision-total
 description: "Ch. IV trajectory: all three segments strike rigid spheres, proximal first; whole-arm constraint"
-robot: bajo3seg
+extends: collision-free    # robot, trajectory, controller and detector (scenarios/collision-free.yaml)
 units: mm
 angles: deg
-duration: 6
-seed: 1
 environment:
   obstacles:
     - type: sphere
@@ -27,26 +25,6 @@ environment:
       center: [76.2, -17.3, 82.9]
       radius: 8
       stiffness: 0      # rigid
-controller:
-  type: joint
-  compensation: true
-trajectory:
-  type: quintic
-  # Psi order of bajo3seg: seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, seg3.delta
-  from: [72, 0, 72, 0, 72, 45]
-  to: [45, 45, 45, -45, 45, 45]
-  start: 0
-  duration: 5
-sensing:
-  collision:
-    enabled: true
-    detectors: either
-    reaction: none
-    # Algorithm 5 as collision-stats measures it on bajo3seg (docs/collision-experiments.md)
-    contact_model: [elastic, elastic, auto]
-    contact_exclude_free: true
-    jfd_onset_fraction: 0.5
-    jfd_onset_extrapolate: true
 checks:
   - {metric: smd.detected.seg1, op: "==", limit: 1}
   - {metric: smd.detected.seg2, op: "==", limit: 1}

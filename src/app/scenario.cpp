@@ -82,7 +82,7 @@ constexpr double kQuaternionTolerance =
 const std::map<std::string, std::vector<std::string>>& schema_maps() {
   static const std::map<std::string, std::vector<std::string>> maps = {
       {"",
-       {"name", "description", "robot", "duration", "seed", "units", "angles", "rates",
+       {"name", "description", "extends", "robot", "duration", "seed", "units", "angles", "rates",
         "environment", "plant", "controller", "trajectory", "master", "sensing", "metrics",
         "checks"}},
       {"rates", {"joint", "config", "tracker", "force", "master", "record", "replay"}},
@@ -1196,9 +1196,112 @@ std::vector<MasterSample> load_master_csv(const std::string& path) {
   return samples;
 }
 
-Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source,
-                            const std::string& base_dir,
-                            const std::vector<std::string>& overrides) {
+namespace {
+
+constexpr int kMaxExtendsDepth = 8;
+
+Scenario load_scenario_impl(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                            const std::vector<std::string>& overrides, std::vector<std::string>& chain);
+
+/// What a scenario's source is compared by on an extends chain: the built-in's name, else the
+/// file's normalised path.
+std::string chain_key(const std::string& source) {
+  if (source.rfind("builtin:", 0) == 0) return source;
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(fs::path(source), ec);
+  return ec ? source : p.string();
+}
+
+/// The base's tree with the child's over it: mappings merge key by key, anything else (a value,
+/// a list) the child's replaces, and so does a mapping whose `type` differs from the base's (a
+/// waypoint trajectory over a quintic one keeps none of the quintic's keys). At the top, name and
+/// description are the child's alone (they name the file) and extends is consumed.
+/// The nodes are shared, not copied, so that they keep their lines for the errors.
+void merge_into(YAML::Node base, const YAML::Node& child, bool top) {
+  if (top) {
+    base.remove("name");
+    base.remove("description");
+    base.remove("extends");
+  }
+  for (const auto& kv : child) {
+    const std::string key = kv.first.Scalar();
+    if (top && key == "extends") continue;
+    const YAML::Node& lookup = base;  // the const [] does not insert
+    YAML::Node b = lookup[key];       // refers into base
+    const bool maps = b.IsDefined() && b.IsMap() && kv.second.IsMap();
+    const YAML::Node bt = maps ? lookup[key]["type"] : YAML::Node();
+    const YAML::Node ct = maps ? kv.second["type"] : YAML::Node();
+    const bool retyped = bt.IsDefined() && ct.IsDefined() && !(bt.IsScalar() && ct.IsScalar() && bt.Scalar() == ct.Scalar());
+    if (maps && !retyped) {
+      merge_into(b, kv.second, false);
+    } else {
+      base[key] = kv.second;
+    }
+  }
+}
+
+/// A unit key's value as written, or its default.
+std::string unit_of(const YAML::Node& root, const char* key, const char* fallback) {
+  const YAML::Node n = root[key];
+  return n.IsDefined() && n.IsScalar() ? n.Scalar() : std::string(fallback);
+}
+
+/// `root` with the scenario it extends (a built-in name, or a file relative to base_dir) merged
+/// under it, recursively; chain holds the sources on the way (cycles are errors). The base must
+/// be a valid scenario on its own (it is loaded alone first, so its errors name its file), and
+/// both must read numbers in the same units.
+YAML::Node with_base(const YAML::Node& root, const std::string& source, const std::string& base_dir,
+                     std::vector<std::string>& chain) {
+  const YAML::Node ext = root["extends"];
+  if (!ext.IsDefined()) return root;
+  const std::string where = source + ":" + std::to_string(line_of(ext, 1)) + ": extends: ";
+  if (!ext.IsScalar() || ext.Scalar().empty()) {
+    throw InputError(where + "must name a built-in scenario or a scenario file (got " + describe(ext) + ")");
+  }
+  const std::string name = ext.Scalar();
+  std::string text, base_source, dir;
+  const auto& table = builtin_table();
+  if (const auto it = table.find(name); it != table.end()) {
+    text = it->second;
+    base_source = "builtin:" + name;
+  } else {
+    const fs::path path = base_dir.empty() ? fs::path() : fs::path(base_dir) / name;
+    std::error_code ec;
+    if (base_dir.empty() || !fs::is_regular_file(path, ec)) {
+      throw InputError(where + "'" + name + "' is neither a built-in scenario (" + join(builtin_names()) +
+                       ")" + (base_dir.empty() ? "" : " nor a file relative to " + base_dir));
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream buf;
+    buf << in.rdbuf();
+    if (!in) throw InputError(where + path.string() + ": cannot read the scenario file");
+    text = buf.str();
+    base_source = path.string();
+    dir = path.parent_path().empty() ? "." : path.parent_path().string();
+  }
+  const std::string key = chain_key(base_source);
+  if (std::find(chain.begin(), chain.end(), key) != chain.end() || static_cast<int>(chain.size()) >= kMaxExtendsDepth) {
+    chain.push_back(key);
+    throw InputError(where + "'" + name + "' leads back to itself or is more than " + std::to_string(kMaxExtendsDepth) +
+                     " deep (" + join(chain, " -> ") + ")");
+  }
+  chain.push_back(key);
+  std::vector<std::string> alone = chain;
+  load_scenario_impl(text, base_source, dir, {}, alone);  // the base alone: its own errors, in its own file
+  YAML::Node base = with_base(model::yaml::parse(text, base_source), base_source, dir, chain);
+  for (const auto& [key, fallback] : {std::pair<const char*, const char*>{"units", "m"}, {"angles", "rad"}}) {
+    const std::string mine = unit_of(root, key, fallback), theirs = unit_of(base, key, fallback);
+    if (mine != theirs) {
+      throw InputError(where + "'" + name + "' reads its numbers in " + key + ": " + theirs + ", this file in " +
+                       mine + (root[key].IsDefined() ? "" : " (the default)") + ": give the same " + key);
+    }
+  }
+  merge_into(base, root, true);
+  return base;
+}
+
+Scenario load_scenario_impl(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                            const std::vector<std::string>& overrides, std::vector<std::string>& chain) {
   Context c;
   c.source = source;
   c.base_dir = base_dir;
@@ -1211,6 +1314,10 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
   if (root.IsDefined() && !root.IsNull() && !root.IsMap()) {
     throw InputError(source + ":" + std::to_string(line_of(root, 1)) +
                      ": a scenario must be a mapping of fields (got " + describe(root) + ")");
+  }
+  if (root.IsMap() && static_cast<const YAML::Node&>(root)["extends"].IsDefined()) {
+    if (chain.empty()) chain.push_back(chain_key(source));
+    root = with_base(root, source, base_dir, chain);
   }
   for (const std::string& o : overrides)
     c.overrides.emplace_back(apply_override(root, o, source), o);
@@ -1296,6 +1403,15 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
   if (const auto x = top.optional("checks")) read_checks(c, *x, s.checks);
   s.text = scenario_to_yaml(s);
   return s;
+}
+
+}  // namespace
+
+Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& source,
+                            const std::string& base_dir,
+                            const std::vector<std::string>& overrides) {
+  std::vector<std::string> chain;
+  return load_scenario_impl(yaml_text, source, base_dir, overrides, chain);
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {

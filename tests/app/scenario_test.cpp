@@ -210,6 +210,93 @@ TEST(BuiltinScenarios, ChapterThreeScenariosUseTheConfigurationSpaceController) 
   EXPECT_EQ(p.trajectory.from[0], 60 * d);
 }
 
+// ---- extends: a scenario built on another ----
+
+TEST(Extends, AFileBuildsOnABuiltInScenarioWithItsOwnNameAndTheBasesFields) {
+  const fs::path dir = scratch_dir("extends_builtin");
+  write_file(dir / "mine.yaml",
+             "extends: collision-free\nunits: mm\nangles: deg\nseed: 7\n"
+             "sensing: {collision: {detectors: jfd}}\n"
+             "checks:\n  - {metric: jfd.false_alarms, op: \"==\", limit: 0}\n");
+  const Scenario s = load_scenario_file((dir / "mine.yaml").string());
+  const Scenario base = resolve_scenario("collision-free");
+  EXPECT_EQ(s.name, "mine");
+  EXPECT_TRUE(s.description.empty()) << "the description names the base's file, not this one";
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.duration, base.duration);
+  EXPECT_EQ(s.trajectory.to, base.trajectory.to);
+  EXPECT_EQ(s.sensing.collision.detectors, "jfd");
+  // The rest of the section is the base's (mappings merge key by key).
+  EXPECT_EQ(s.sensing.collision.contact_models, base.sensing.collision.contact_models);
+  EXPECT_TRUE(s.sensing.collision.jfd_onset_extrapolate);
+  ASSERT_EQ(s.checks.size(), 1u) << "a list replaces the base's";
+  EXPECT_EQ(s.checks[0].metric, "jfd.false_alarms");
+  // Overrides apply to the merged scenario, and the resolved text needs no base.
+  const Scenario o = load_scenario_file((dir / "mine.yaml").string(), {"sensing.collision.jfd_onset_fraction=0.25"});
+  EXPECT_EQ(o.sensing.collision.jfd_onset_fraction, 0.25);
+  EXPECT_EQ(o.text.find("extends"), std::string::npos);
+  const Scenario again = load_scenario_yaml(s.text, "again.yaml", "");
+  EXPECT_EQ(again.text, s.text);
+  fs::remove_all(dir);
+}
+
+TEST(Extends, TheCollisionScenariosShareTheirBasesDetector) {
+  const Scenario base = resolve_scenario("collision-free");
+  for (const char* name : {"collision-seg1", "collision-seg2", "collision-seg3", "collision-dual", "collision-total",
+                           "collision-repeat", "jfd-collision"}) {
+    const Scenario s = resolve_scenario(name);
+    EXPECT_EQ(s.robot, base.robot) << name;
+    EXPECT_EQ(s.sensing.collision.contact_models, base.sensing.collision.contact_models) << name;
+    EXPECT_EQ(s.sensing.collision.jfd_onset_fraction, base.sensing.collision.jfd_onset_fraction) << name;
+    EXPECT_FALSE(s.obstacles.empty()) << name;
+  }
+  // collision-repeat's waypoints replace the base's quintic: a new type keeps none of its keys.
+  const Scenario r = resolve_scenario("collision-repeat");
+  EXPECT_EQ(r.trajectory.type, "waypoints");
+  EXPECT_EQ(resolve_scenario("jfd-collision").sensing.collision.detectors, "jfd");
+}
+
+TEST(Extends, ChainsFilesRelativeToEachOther) {
+  const fs::path dir = scratch_dir("extends_chain");
+  fs::create_directories(dir / "bases");
+  write_file(dir / "bases" / "a.yaml", "robot: bajo3seg\nduration: 3\nseed: 2\n");
+  write_file(dir / "bases" / "b.yaml", "extends: a.yaml\nseed: 3\n");
+  write_file(dir / "c.yaml", "extends: bases/b.yaml\nduration: 4\n");
+  const Scenario s = load_scenario_file((dir / "c.yaml").string());
+  EXPECT_EQ(s.duration, 4.0);
+  EXPECT_EQ(s.seed, 3u);
+  EXPECT_EQ(s.robot, "bajo3seg");
+  fs::remove_all(dir);
+}
+
+TEST(Extends, BadBasesAreErrorsNamingTheFileAndTheRule) {
+  const fs::path dir = scratch_dir("extends_bad");
+  auto load = [&](const std::string& file) { return error_of([&] { load_scenario_file((dir / file).string()); }); };
+  write_file(dir / "missing.yaml", "duration: 2\nextends: no-such-base\n");
+  std::string e = load("missing.yaml");
+  EXPECT_NE(e.find("missing.yaml:2: extends: 'no-such-base' is neither a built-in scenario"), std::string::npos) << e;
+  write_file(dir / "loop_a.yaml", "extends: loop_b.yaml\n");
+  write_file(dir / "loop_b.yaml", "extends: loop_a.yaml\n");
+  e = load("loop_a.yaml");
+  EXPECT_NE(e.find("leads back to itself"), std::string::npos) << e;
+  write_file(dir / "units.yaml", "extends: collision-free\nduration: 2\n");
+  e = load("units.yaml");
+  EXPECT_NE(e.find("units.yaml:1: extends: 'collision-free' reads its numbers in units: mm, this file in m (the default)"),
+            std::string::npos)
+      << e;
+  write_file(dir / "broken_base.yaml", "duration: -1\n");
+  write_file(dir / "child.yaml", "extends: broken_base.yaml\n");
+  e = load("child.yaml");
+  EXPECT_NE(e.find("broken_base.yaml:1: duration"), std::string::npos) << "the base's own file and line: " << e;
+  write_file(dir / "list.yaml", "extends: [a, b]\n");
+  e = load("list.yaml");
+  EXPECT_NE(e.find("list.yaml:1: extends: must name a built-in scenario or a scenario file"), std::string::npos) << e;
+  // A built-in scenario given as text has no folder: only built-in bases.
+  e = error_of([] { load_scenario_yaml("extends: some_file.yaml\n", "text", ""); });
+  EXPECT_NE(e.find("'some_file.yaml' is neither a built-in scenario"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 TEST(ResolveScenario, UnknownNameListsTheBuiltInOnes) {
   const std::string msg = error_of([] { resolve_scenario("no-such-scenario"); });
   EXPECT_NE(msg.find("scenario 'no-such-scenario' is neither a built-in scenario ("),
@@ -268,7 +355,7 @@ TEST(Overrides, PathOutsideTheSchemaIsAnErrorNamingIt) {
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"durations=3"}); }),
             "builtin:default: --set durations=3: durations: not a field of the scenario (allowed "
             "here: angles, "
-            "checks, controller, description, duration, environment, master, metrics, name, plant, "
+            "checks, controller, description, duration, environment, extends, master, metrics, name, plant, "
             "rates, robot, "
             "seed, sensing, trajectory, units)");
   EXPECT_EQ(error_of([] { resolve_scenario("default", {"duration.value=3"}); }),
@@ -690,7 +777,7 @@ const std::map<std::string, std::string>& bad_cases() {
       {"unknown_top_key.yaml",
        "unknown_top_key.yaml:3: colour: unknown key (allowed here: angles, checks, controller, "
        "description, "
-       "duration, environment, master, metrics, name, plant, rates, robot, seed, sensing, "
+       "duration, environment, extends, master, metrics, name, plant, rates, robot, seed, sensing, "
        "trajectory, units)"},
       {"unknown_nested_key.yaml",
        "unknown_nested_key.yaml:5: plant.servo.kq: unknown key (allowed here: acceleration_limit, "

@@ -251,22 +251,16 @@ bool add_contact_on_plant(const model::Robot& robot, std::mt19937_64& rng, int s
 
 namespace {
 
-// The scenario every collision trial's tracker and detector come from, before the overrides:
-// bajo3seg with Algorithm 5 set up as measured on collision-stats (docs/collision-experiments.md,
-// "Segment 2's location: the elastic model, d0 left out, the JFD's ramp"): the elastic contact
-// model on segments 1 and 2, both models on segment 3, d0 left out of the estimate and the
-// instant the earlier of the SMD's onset and the foot of the JFD's ramp.
-constexpr const char* kCollisionTrialScenario =
-    "name: collision-trial\n"
-    "robot: bajo3seg\n"
-    "sensing:\n"
-    "  collision:\n"
-    "    contact_model: [elastic, elastic, auto]\n"
-    "    contact_exclude_free: true\n"
-    "    jfd_onset_fraction: 0.5\n"
-    "    jfd_onset_extrapolate: true\n";
+// The scenario every collision trial's tracker and detector come from, before the overrides: the
+// built-in collision scenarios' base, collision-free (scenarios/collision-free.yaml), whose
+// detector is the one measured on collision-stats (docs/collision-experiments.md): Algorithm 5
+// with the elastic contact model on segments 1 and 2, both models on segment 3, d0 left out of
+// the estimate and the instant the earlier of the SMD's onset and the foot of the JFD's ramp.
+// Its resolved text is in SI units, so the overrides are too. Only its tracker and detector are
+// used (the trial harness has its own motion and obstacles).
+constexpr const char* kCollisionTrialBase = "collision-free";
 
-// The collision-trial scenario with the experiment's overrides, which must be plant.tracker.*
+// The collision-trial scenario (collision-free) with the experiment's overrides, which must be plant.tracker.*
 // (and sensing.collision.* with detector_keys).
 Scenario trial_scenario(const ExperimentOptions& options, bool detector_keys) {
   for (const std::string& o : options.overrides) {
@@ -276,7 +270,7 @@ Scenario trial_scenario(const ExperimentOptions& options, bool detector_keys) {
                        " overrides (SI units)");
     }
   }
-  return load_scenario_yaml(kCollisionTrialScenario, "collision trial", ".", options.overrides);
+  return load_scenario_yaml(resolve_scenario(kCollisionTrialBase).text, "collision trial", ".", options.overrides);
 }
 
 // The plant's tracker of a collision-trial scenario (which must have one).
