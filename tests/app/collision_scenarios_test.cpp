@@ -122,15 +122,22 @@ TEST(CollisionScenarios, JointForceDeviationDetectsTheSphereWithoutFalseAlarm) {
 }
 
 TEST(CollisionScenarios, FreeMotionRaisesNoAlarm) {
-  for (std::uint64_t seed : {1u, 2u}) {
-    CollisionTrialOptions o;
-    o.seed = seed;
-    const CollisionTrialResult r = run_collision_trial(resolve_scenario("free-motion"), o);
-    EXPECT_FALSE(r.any_contact);
-    EXPECT_EQ(r.false_alarms, 0) << "seed " << seed;
-    for (const CollisionTrialSegment& s : r.segments) {
-      EXPECT_FALSE(s.smd_detected) << s.name << " seed " << seed;
-      EXPECT_LT(s.max_ratio_free, 1.0) << s.name;
+  // free-motion (the SMD alone) and collision-free, the base of the collision scenarios (the
+  // tuned SMD and JFD with compensation).
+  for (const char* name : {"free-motion", "collision-free"}) {
+    for (std::uint64_t seed : {1u, 2u}) {
+      CollisionTrialOptions o;
+      o.seed = seed;
+      const CollisionTrialResult r = run_collision_trial(resolve_scenario(name), o);
+      EXPECT_FALSE(r.any_contact) << name;
+      EXPECT_EQ(r.false_alarms, 0) << name << " seed " << seed;
+      if (std::string(name) == "collision-free") {
+        EXPECT_EQ(metric(r, "jfd.false_alarms"), 0.0) << "seed " << seed;
+      }
+      for (const CollisionTrialSegment& s : r.segments) {
+        EXPECT_FALSE(s.smd_detected || s.jfd_detected) << name << " " << s.name << " seed " << seed;
+        EXPECT_LT(s.max_ratio_free, 1.0) << name << " " << s.name;
+      }
     }
   }
 }
