@@ -280,13 +280,13 @@ void CollisionDetector::combine(int k, double t) {
       push_event(t, j, CollisionEventKind::kAffected, 0.0);
     }
   }
-  if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
-                                 [](SegmentRole r) { return r == SegmentRole::kContact; })) {
-    whole_arm_ = true;
-    push_event(t, -1, CollisionEventKind::kWholeArm, 0.0);
-  }
-  update_reaction(t);
-  if (c.role == SegmentRole::kContact) try_locate(k, t, false);
+  roles_changed(t);
+  if (c.role != SegmentRole::kContact) return;
+  // The load cells may place the contact on a distal segment at once, at the onset of the
+  // deviation that fired this one; Algorithm 5's instant, when it runs, gives them a second look.
+  bool fitted = false;
+  if (only_contact(k) && identify_distal(k, t, fired_onset(c), false, fitted)) return;
+  try_locate(k, t, false);
 }
 
 long CollisionDetector::smd_onset(int k) const {
@@ -302,6 +302,22 @@ long CollisionDetector::smd_onset(int k) const {
 bool CollisionDetector::smd_rising(int k) const {
   const SegmentSmd& smd = smd_[static_cast<size_t>(k)];
   return smd.state().samples > 0 && (segments_[static_cast<size_t>(k)].smd_detected || smd.state().cusum > 0.0);
+}
+
+void CollisionDetector::roles_changed(double t) {
+  if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
+                                 [](SegmentRole r) { return r == SegmentRole::kContact; })) {
+    whole_arm_ = true;
+    push_event(t, -1, CollisionEventKind::kWholeArm, 0.0);
+  }
+  update_reaction(t);
+}
+
+bool CollisionDetector::only_contact(int k) const {
+  for (int j = 0; j < num_segments(); ++j) {
+    if (j != k && roles_[static_cast<size_t>(j)] == SegmentRole::kContact) return false;
+  }
+  return true;
 }
 
 void CollisionDetector::update_reaction(double t) {
@@ -417,14 +433,22 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   c.smd_disk = c.estimate.disk;
   // The load cells' model is one point force: with another segment in contact, its force
   // changes too and would be read as this one's (Algorithm 5's estimate stays).
-  bool alone = true;
-  for (size_t j = 0; j < segments_.size(); ++j) alone = alone && (j == ki || segments_[j].role != SegmentRole::kContact);
+  const bool alone = only_contact(k);
   bool fitted = false;  // identify_distal fitted this segment's change already
-  if (alone && identify_distal(k, t, fitted)) return;
-  // An identified segment keeps the estimate that placed the contact on it.
-  if (options_.force_location.enabled && options_.force_location.locate && alone && force_locator_.observable(k) &&
-      (c.identified || fitted ? c.force_estimate.valid
-                              : force_locator_.estimate(k, c.contact_time, c.force_estimate))) {
+  if (alone && identify_distal(k, t, c.contact_time, true, fitted)) return;
+  // An identified segment is located at the instant that placed the contact on it (with the
+  // samples since; the fit that placed it when that reading fails).
+  bool by_forces = false;
+  if (options_.force_location.enabled && options_.force_location.locate && alone && force_locator_.observable(k)) {
+    if (c.identified) {
+      ForceContactEstimate now;
+      if (force_locator_.estimate(k, c.identified_instant, now)) c.force_estimate = now;
+      by_forces = c.force_estimate.valid;
+    } else {
+      by_forces = fitted ? c.force_estimate.valid : force_locator_.estimate(k, c.contact_time, c.force_estimate);
+    }
+  }
+  if (by_forces) {
     // The load cells' sigma at the same contact instant; the disk nearest to it.
     ContactEstimate& e = c.estimate;
     const int N = intervals_[ki];
@@ -440,7 +464,7 @@ void CollisionDetector::try_locate(int k, double t, bool force) {
   if (c.estimate.valid) push_event(t, k, CollisionEventKind::kContactLocated, c.estimate.sigma);
 }
 
-bool CollisionDetector::identify_distal(int k, double t, bool& fitted) {
+bool CollisionDetector::identify_distal(int k, double t, double instant, bool locate_now, bool& fitted) {
   const ForceLocationOptions& fo = options_.force_location;
   if (!fo.enabled || !fo.identify) return false;
   SegmentCollision& c = segments_[static_cast<size_t>(k)];
@@ -457,7 +481,7 @@ bool CollisionDetector::identify_distal(int k, double t, bool& fitted) {
   for (int j = k; j < num_segments(); ++j) {
     if (!force_locator_.observable(j)) continue;
     ForceContactEstimate& e = j == k ? c.force_estimate : other;  // segment k's is kept
-    force_locator_.estimate(j, c.contact_time, e);
+    force_locator_.estimate(j, instant, e);
     fitted = fitted || j == k;
     if (!(e.change > 0.0)) return false;  // no change to read
     const double r = std::max(0.0, 1.0 - e.explained);
@@ -486,19 +510,15 @@ bool CollisionDetector::identify_distal(int k, double t, bool& fitted) {
   d.identified_from = k;
   d.role = SegmentRole::kContact;
   roles_[static_cast<size_t>(best)] = d.role;
-  d.jfd_onset_time = c.contact_time;  // Algorithm 5's instant there when its SMD is quiet
+  d.jfd_onset_time = instant;  // Algorithm 5's instant there when its SMD is quiet
+  d.identified_instant = instant;
   d.force_estimate = winner;
   const double ratio = best_reference > 0.0 ? std::sqrt(best_residual / best_reference) : 0.0;
   push_event(t, best, CollisionEventKind::kIdentified, ratio);
   push_event(t, best, CollisionEventKind::kCollision, 0.0);
   push_event(t, best, CollisionEventKind::kContact, 0.0);
-  if (!whole_arm_ && std::all_of(roles_.begin(), roles_.end(),
-                                 [](SegmentRole r) { return r == SegmentRole::kContact; })) {
-    whole_arm_ = true;
-    push_event(t, -1, CollisionEventKind::kWholeArm, 0.0);
-  }
-  update_reaction(t);
-  try_locate(best, t, true);
+  roles_changed(t);
+  try_locate(best, t, locate_now);
   return true;
 }
 

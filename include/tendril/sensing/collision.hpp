@@ -162,6 +162,7 @@ struct SegmentCollision {
   /// fired on the more proximal segment identified_from, whose role became kAffected.
   bool identified = false;
   int identified_from = -1;
+  double identified_instant = 0.0;  ///< the contact instant of the fits that placed it here [s]
 };
 
 class CollisionDetector {
@@ -219,12 +220,17 @@ class CollisionDetector {
   void push_event(double t, int segment, CollisionEventKind kind, double value);
   void combine(int k, double t);
   void try_locate(int k, double t, bool force);
-  /// ForceLocationOptions::identify: moves segment k's contact to a more distal segment; fitted
-  /// is set when segment k's own fit was made (into its force_estimate).
-  bool identify_distal(int k, double t, bool& fitted);
+  /// ForceLocationOptions::identify: moves segment k's contact to a more distal segment, from
+  /// the load cells' change since `instant`, and locates it now (locate_now) or when its window
+  /// is ready; fitted is set when segment k's own fit was made (into its force_estimate).
+  bool identify_distal(int k, double t, double instant, bool locate_now, bool& fitted);
   long smd_onset(int k) const;
   bool smd_rising(int k) const;
   void update_reaction(double t);
+  /// After roles changed: the whole-arm event when every segment is in contact, the reaction.
+  void roles_changed(double t);
+  /// No segment but k is classified kContact (the load cells' one-force model holds).
+  bool only_contact(int k) const;
   void after_forces(double t);
   void track_jfd_onset(double t);
 
