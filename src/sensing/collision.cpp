@@ -469,7 +469,7 @@ bool CollisionDetector::identify_distal(int k, double t, double instant, bool lo
   if (!fo.enabled || !fo.identify) return false;
   SegmentCollision& c = segments_[static_cast<size_t>(k)];
   if (c.identified) return false;  // placed here by its own proximal segment's fit: stays
-  // The fits at Algorithm 5's instant, from segment k on: a candidate j must leave at most
+  // The fits of the change since `instant`, from segment k on: a candidate j must leave at most
   // identify_ratio of the residual of every observable segment from k to j - 1 (valid fits or
   // not: their residual shares r^2 / |d rho|^2). Segment k itself, when it is not observable
   // (its coordinates fit any sigma), has no fit to compare with; the segments between do.
