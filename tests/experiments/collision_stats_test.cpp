@@ -219,22 +219,36 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   EXPECT_EQ(metric(r, "trials_invalid.plant_failure"), 0.0);
   EXPECT_GE(metric(r, "plant_failure_trials"), metric(r, "trials_invalid.plant_failure"));
   EXPECT_EQ(r.rows.size(), 2u * 5u);
-  // Every valid contact trial records how hard the plant's body pressed on the rod.
-  int valid_contacts = 0;
+  // Every valid contact trial records how hard the plant's body pressed on the rod; a contact the
+  // load cells moved says where from (seed 3's two segment-3 trials: both from segment 2).
+  int valid_contacts = 0, moved = 0;
   for (const ExperimentRow& row : r.rows) {
     double valid = 0.0, force = -1.0;
-    std::string kind;
+    std::string kind, detected_by, from;
     for (const auto& [name, value] : row.cells) {
       if (name == "valid") valid = std::get<double>(value);
       if (name == "max_contact_force_g") force = std::get<double>(value);
       if (name == "kind") kind = std::get<std::string>(value);
+      if (name == "detected_by") detected_by = std::get<std::string>(value);
+      if (name == "identified_from") from = std::get<std::string>(value);
     }
     if (kind.rfind("seg", 0) != 0 || valid != 1.0) continue;
     ++valid_contacts;
     EXPECT_GT(force, 0.0) << kind;
     EXPECT_LT(force, 1000.0) << kind;  // grams-force: a rod contact of a few newtons at most
+    // The trial segment's own word of detected_by ("seg3:smd:load-cells").
+    const size_t at = (" " + detected_by).find(" " + kind + ":");
+    const std::string word = at == std::string::npos ? "" : detected_by.substr(at, detected_by.find(' ', at) - at);
+    const bool by_cells = word.find(":load-cells") != std::string::npos;
+    EXPECT_EQ(!from.empty(), by_cells) << kind << ": " << detected_by;
+    if (!from.empty()) {
+      ++moved;
+      EXPECT_EQ(kind, "seg3");
+      EXPECT_EQ(from, "seg2");
+    }
   }
   EXPECT_GT(valid_contacts, 0);
+  EXPECT_EQ(moved, 2);
 }
 
 TEST(CollisionStatsExperiment, APlantThatFailedBeforeTheContactLeavesTheTouchInstantUnknown) {

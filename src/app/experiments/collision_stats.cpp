@@ -223,6 +223,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       ++bin_trials[bin];
       bin_detected[bin] += det;
       row.add("detected", det ? 1.0 : 0.0);
+      // The segment whose detection the load cells moved here (docs/sensing.md, Which segment touches).
+      if (det && s.detection.identified) row.add("identified_from", seg_name(s.detection.identified_from));
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
         row.add("latency_s", s.detection.time - s.contact_time);
