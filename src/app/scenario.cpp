@@ -1200,8 +1200,26 @@ namespace {
 
 constexpr int kMaxExtendsDepth = 8;
 
-Scenario load_scenario_impl(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
-                            const std::vector<std::string>& overrides, std::vector<std::string>& chain);
+YAML::Node scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                         bool may_be_empty, std::vector<std::string>& chain);
+Scenario scenario_from_root(YAML::Node root, const std::string& source, const std::string& base_dir,
+                            const std::vector<std::string>& overrides);
+
+/// A scenario file's text; InputError naming the file when it cannot be read.
+std::string read_scenario_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read the scenario file (" + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read the scenario file (read error)");
+  return text.str();
+}
+
+/// The folder relative paths of a scenario file start from.
+std::string folder_of(const std::string& path) {
+  const fs::path dir = fs::path(path).parent_path();
+  return dir.empty() ? "." : dir.string();
+}
 
 /// What a scenario's source is compared by on an extends chain: the built-in's name, else the
 /// file's normalised path.
@@ -1271,13 +1289,9 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
       throw InputError(where + "'" + name + "' is neither a built-in scenario (" + join(builtin_names()) +
                        ")" + (base_dir.empty() ? "" : " nor a file relative to " + base_dir));
     }
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream buf;
-    buf << in.rdbuf();
-    if (!in) throw InputError(where + path.string() + ": cannot read the scenario file");
-    text = buf.str();
     base_source = path.string();
-    dir = path.parent_path().empty() ? "." : path.parent_path().string();
+    text = read_scenario_text(base_source);
+    dir = folder_of(base_source);
   }
   const std::string key = chain_key(base_source);
   if (std::find(chain.begin(), chain.end(), key) != chain.end() || static_cast<int>(chain.size()) >= kMaxExtendsDepth) {
@@ -1286,9 +1300,8 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
                      " deep (" + join(chain, " -> ") + ")");
   }
   chain.push_back(key);
-  std::vector<std::string> alone = chain;
-  load_scenario_impl(text, base_source, dir, {}, alone);  // the base alone: its own errors, in its own file
-  YAML::Node base = with_base(model::yaml::parse(text, base_source), base_source, dir, chain);
+  YAML::Node base = scenario_root(text, base_source, dir, false, chain);
+  scenario_from_root(base, base_source, dir, {});  // the base alone: its own errors, in its own file
   for (const auto& [key, fallback] : {std::pair<const char*, const char*>{"units", "m"}, {"angles", "rad"}}) {
     const std::string mine = unit_of(root, key, fallback), theirs = unit_of(base, key, fallback);
     if (mine != theirs) {
@@ -1300,13 +1313,11 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
   return base;
 }
 
-Scenario load_scenario_impl(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
-                            const std::vector<std::string>& overrides, std::vector<std::string>& chain) {
-  Context c;
-  c.source = source;
-  c.base_dir = base_dir;
+/// The parsed scenario with its bases merged under it (extends), before overrides.
+YAML::Node scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                         bool may_be_empty, std::vector<std::string>& chain) {
   YAML::Node root = model::yaml::parse(yaml_text, source);
-  if ((!root.IsDefined() || root.IsNull()) && overrides.empty()) {
+  if ((!root.IsDefined() || root.IsNull()) && !may_be_empty) {
     throw InputError(
         source +
         ":1: empty scenario (expected a mapping of scenario fields, see docs/scenarios.md)");
@@ -1319,6 +1330,15 @@ Scenario load_scenario_impl(const std::string& yaml_text, const std::string& sou
     if (chain.empty()) chain.push_back(chain_key(source));
     root = with_base(root, source, base_dir, chain);
   }
+  return root;
+}
+
+/// The scenario of a parsed (and merged) tree, with the overrides applied to it.
+Scenario scenario_from_root(YAML::Node root, const std::string& source, const std::string& base_dir,
+                            const std::vector<std::string>& overrides) {
+  Context c;
+  c.source = source;
+  c.base_dir = base_dir;
   for (const std::string& o : overrides)
     c.overrides.emplace_back(apply_override(root, o, source), o);
 
@@ -1411,18 +1431,12 @@ Scenario load_scenario_yaml(const std::string& yaml_text, const std::string& sou
                             const std::string& base_dir,
                             const std::vector<std::string>& overrides) {
   std::vector<std::string> chain;
-  return load_scenario_impl(yaml_text, source, base_dir, overrides, chain);
+  return scenario_from_root(scenario_root(yaml_text, source, base_dir, !overrides.empty(), chain), source, base_dir,
+                            overrides);
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw InputError(path + ": cannot read the scenario file (" + std::strerror(errno) + ")");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path + ": cannot read the scenario file (read error)");
-  const fs::path dir = fs::path(path).parent_path();
-  return load_scenario_yaml(text.str(), path, dir.empty() ? "." : dir.string(), overrides);
+  return load_scenario_yaml(read_scenario_text(path), path, folder_of(path), overrides);
 }
 
 std::vector<std::pair<std::string, std::string>> builtin_scenarios() {
