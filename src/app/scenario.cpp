@@ -227,12 +227,21 @@ const char* builtin_data_text(const std::string& path) {
   return nullptr;
 }
 
-std::string resolve_path(const Context& c, const std::string& path) {
+std::string folder_of(const std::string& path);
+
+/// A path given in field f, relative to the folder of the file f was written in (a base's
+/// field, under extends, is relative to the base; a --set value to the scenario's folder).
+std::string resolve_path(const Context& c, const Field& f, const std::string& path) {
+  const bool overridden = std::any_of(c.overrides.begin(), c.overrides.end(),
+                                      [&](const auto& o) { return model::yaml::covers(o.first, f.path); });
+  const std::string& source = overridden ? c.source : model::yaml::source_of(c, f.path);
+  const bool builtin = source.rfind("builtin:", 0) == 0;
   // A built-in scenario's data file (data/x.csv) is the embedded copy of scenarios/data/x.csv.
   if (path.rfind("builtin:", 0) == 0) return path;
-  if (c.source.rfind("builtin:", 0) == 0 && path.rfind("data/", 0) == 0) return "builtin:" + path;
+  if (builtin && path.rfind("data/", 0) == 0) return "builtin:" + path;
+  const std::string base_dir = source == c.source ? c.base_dir : builtin ? std::string() : folder_of(source);
   fs::path p(path);
-  if (p.is_relative() && !c.base_dir.empty()) p = fs::path(c.base_dir) / p;
+  if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
   std::error_code ec;
   const fs::path abs = fs::absolute(p, ec);
   return (ec ? p : abs).lexically_normal().string();
@@ -245,7 +254,7 @@ model::Robot read_robot(const Context& c, const Field& f, std::string& robot_out
     robot_out = value;
     return model::builtin_robot(value);
   }
-  const std::string path = resolve_path(c, value);
+  const std::string path = resolve_path(c, f, value);
   std::error_code ec;
   if (value.empty() || !fs::is_regular_file(path, ec)) {
     fail(c, f,
@@ -708,7 +717,7 @@ void read_controller(const Context& c, const Field& f, ControllerSpec& k) {
 }
 
 
-void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSpec& k,
+void read_sensing(const Context& c, const Field& f, const model::Robot& robot, SensingSpec& s, ControllerSpec& k,
                   bool reaction_given) {
   const MapReader m(c, f, allowed_keys("sensing"));
   const auto cf = m.optional("collision");
@@ -748,12 +757,16 @@ void read_sensing(const Context& c, const Field& f, SensingSpec& s, ControllerSp
   if (const auto x = cm.optional("locate")) o.locate = read_bool(c, *x);
   if (const auto x = cm.optional("contact_model")) {
     const std::vector<std::string> models{"auto", "base", "world", "normal", "elastic"};
-    if (x->node.IsSequence()) {  // one per segment; the robot's segment count is checked later
+    if (x->node.IsSequence()) {  // one per segment
       o.contact_models.clear();
       for (const Field& item : read_list(c, *x, "contact models, one per segment")) {
         o.contact_models.push_back(read_choice(c, item, "contact model", models));
       }
-      if (o.contact_models.empty()) fail(c, *x, "must name a contact model, or one per segment");
+      const size_t segments = robot.segment_stages().size();
+      if (o.contact_models.size() != segments) {
+        fail(c, *x, "has " + std::to_string(o.contact_models.size()) + " contact models, robot '" + robot.name() +
+                        "' has " + std::to_string(segments) + " segments: give one per segment, or one for all");
+      }
     } else {
       o.contact_model = read_choice(c, *x, "contact model", models);
       o.contact_models.clear();  // one model for every segment
@@ -881,7 +894,7 @@ void read_master(const Context& c, const Field& f, MasterSpec& ms) {
   if (ms.type == "csv") {
     const Field ff = m.required("file", "a CSV file of t,x,y,z,qx,qy,qz,qw[,clutch]");
     const std::string value = read_string(c, ff);
-    ms.file = resolve_path(c, value);
+    ms.file = resolve_path(c, ff, value);
     std::error_code ec;
     if (ms.file.rfind("builtin:", 0) == 0 ? builtin_data_text(ms.file) == nullptr
                                           : !fs::is_regular_file(ms.file, ec))
@@ -1200,9 +1213,15 @@ namespace {
 
 constexpr int kMaxExtendsDepth = 8;
 
-YAML::Node scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
-                         bool may_be_empty, std::vector<std::string>& chain);
-Scenario scenario_from_root(YAML::Node root, const std::string& source, const std::string& base_dir,
+/// A parsed scenario with its bases merged under it, and which file each field came from.
+struct ScenarioTree {
+  YAML::Node root;
+  std::vector<model::yaml::Origin> origins;  // empty: every field is the file's own
+};
+
+ScenarioTree scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                           bool may_be_empty, std::vector<std::string>& chain);
+Scenario scenario_from_root(ScenarioTree tree, const std::string& source, const std::string& base_dir,
                             const std::vector<std::string>& overrides);
 
 /// A scenario file's text; InputError naming the file when it cannot be read.
@@ -1234,8 +1253,10 @@ std::string chain_key(const std::string& source) {
 /// a list) the child's replaces, and so does a mapping whose `type` differs from the base's (a
 /// waypoint trajectory over a quintic one keeps none of the quintic's keys). At the top, name and
 /// description are the child's alone (they name the file) and extends is consumed.
-/// The nodes are shared, not copied, so that they keep their lines for the errors.
-void merge_into(YAML::Node base, const YAML::Node& child, bool top) {
+/// The nodes are shared, not copied, so that they keep their lines for the errors; `origins`
+/// learns that every field the child replaces (at `path`, below) is the child's (`source`).
+void merge_into(YAML::Node base, const YAML::Node& child, bool top, const std::string& path, const std::string& source,
+                std::vector<model::yaml::Origin>& origins) {
   if (top) {
     base.remove("name");
     base.remove("description");
@@ -1244,6 +1265,7 @@ void merge_into(YAML::Node base, const YAML::Node& child, bool top) {
   for (const auto& kv : child) {
     const std::string key = kv.first.Scalar();
     if (top && key == "extends") continue;
+    const std::string at = child_path(path, key);
     const YAML::Node& lookup = base;  // the const [] does not insert
     YAML::Node b = lookup[key];       // refers into base
     const bool maps = b.IsDefined() && b.IsMap() && kv.second.IsMap();
@@ -1251,9 +1273,11 @@ void merge_into(YAML::Node base, const YAML::Node& child, bool top) {
     const YAML::Node ct = maps ? kv.second["type"] : YAML::Node();
     const bool retyped = bt.IsDefined() && ct.IsDefined() && !(bt.IsScalar() && ct.IsScalar() && bt.Scalar() == ct.Scalar());
     if (maps && !retyped) {
-      merge_into(b, kv.second, false);
+      merge_into(b, kv.second, false, at, source, origins);
     } else {
       base[key] = kv.second;
+      std::erase_if(origins, [&](const model::yaml::Origin& o) { return model::yaml::covers(at, o.path); });
+      origins.push_back({at, source});
     }
   }
 }
@@ -1268,10 +1292,10 @@ std::string unit_of(const YAML::Node& root, const char* key, const char* fallbac
 /// under it, recursively; chain holds the sources on the way (cycles are errors). The base must
 /// be a valid scenario on its own (it is loaded alone first, so its errors name its file), and
 /// both must read numbers in the same units.
-YAML::Node with_base(const YAML::Node& root, const std::string& source, const std::string& base_dir,
-                     std::vector<std::string>& chain) {
+ScenarioTree with_base(const YAML::Node& root, const std::string& source, const std::string& base_dir,
+                       std::vector<std::string>& chain) {
   const YAML::Node ext = root["extends"];
-  if (!ext.IsDefined()) return root;
+  if (!ext.IsDefined()) return {root, {}};
   const std::string where = source + ":" + std::to_string(line_of(ext, 1)) + ": extends: ";
   if (!ext.IsScalar() || ext.Scalar().empty()) {
     throw InputError(where + "must name a built-in scenario or a scenario file (got " + describe(ext) + ")");
@@ -1283,7 +1307,7 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
     text = it->second;
     base_source = "builtin:" + name;
   } else {
-    const fs::path path = base_dir.empty() ? fs::path() : fs::path(base_dir) / name;
+    const fs::path path = base_dir.empty() ? fs::path() : (fs::path(base_dir) / name).lexically_normal();
     std::error_code ec;
     if (base_dir.empty() || !fs::is_regular_file(path, ec)) {
       throw InputError(where + "'" + name + "' is neither a built-in scenario (" + join(builtin_names()) +
@@ -1300,8 +1324,14 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
                      " deep (" + join(chain, " -> ") + ")");
   }
   chain.push_back(key);
-  YAML::Node base = scenario_root(text, base_source, dir, false, chain);
-  scenario_from_root(base, base_source, dir, {});  // the base alone: its own errors, in its own file
+  ScenarioTree tree = scenario_root(text, base_source, dir, false, chain);
+  try {
+    scenario_from_root(tree, base_source, dir, {});  // the base alone: its own errors, in its own file
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (checking '" + name + "', the base of " + source + ":" +
+                     std::to_string(line_of(ext, 1)) + ")");
+  }
+  const YAML::Node& base = tree.root;
   for (const auto& [key, fallback] : {std::pair<const char*, const char*>{"units", "m"}, {"angles", "rad"}}) {
     const std::string mine = unit_of(root, key, fallback), theirs = unit_of(base, key, fallback);
     if (mine != theirs) {
@@ -1309,13 +1339,16 @@ YAML::Node with_base(const YAML::Node& root, const std::string& source, const st
                        mine + (root[key].IsDefined() ? "" : " (the default)") + ": give the same " + key);
     }
   }
-  merge_into(base, root, true);
-  return base;
+  // The whole tree is the base's (or its bases', which come later in the list) but for what this
+  // file writes.
+  tree.origins.insert(tree.origins.begin(), model::yaml::Origin{"", base_source});
+  merge_into(tree.root, root, true, "", source, tree.origins);
+  return tree;
 }
 
 /// The parsed scenario with its bases merged under it (extends), before overrides.
-YAML::Node scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
-                         bool may_be_empty, std::vector<std::string>& chain) {
+ScenarioTree scenario_root(const std::string& yaml_text, const std::string& source, const std::string& base_dir,
+                           bool may_be_empty, std::vector<std::string>& chain) {
   YAML::Node root = model::yaml::parse(yaml_text, source);
   if ((!root.IsDefined() || root.IsNull()) && !may_be_empty) {
     throw InputError(
@@ -1328,17 +1361,19 @@ YAML::Node scenario_root(const std::string& yaml_text, const std::string& source
   }
   if (root.IsMap() && static_cast<const YAML::Node&>(root)["extends"].IsDefined()) {
     if (chain.empty()) chain.push_back(chain_key(source));
-    root = with_base(root, source, base_dir, chain);
+    return with_base(root, source, base_dir, chain);
   }
-  return root;
+  return {root, {}};
 }
 
 /// The scenario of a parsed (and merged) tree, with the overrides applied to it.
-Scenario scenario_from_root(YAML::Node root, const std::string& source, const std::string& base_dir,
+Scenario scenario_from_root(ScenarioTree tree, const std::string& source, const std::string& base_dir,
                             const std::vector<std::string>& overrides) {
+  YAML::Node& root = tree.root;
   Context c;
   c.source = source;
   c.base_dir = base_dir;
+  c.origins = std::move(tree.origins);
   for (const std::string& o : overrides)
     c.overrides.emplace_back(apply_override(root, o, source), o);
 
@@ -1381,7 +1416,7 @@ Scenario scenario_from_root(YAML::Node root, const std::string& source, const st
     const auto ctrl = top.optional("controller");
     const YAML::Node ctrl_node = ctrl ? ctrl->node : YAML::Node();
     const bool reaction_given = ctrl_node.IsMap() && ctrl_node["reaction"].IsDefined();
-    read_sensing(c, *x, s.sensing, s.controller, reaction_given);
+    read_sensing(c, *x, robot, s.sensing, s.controller, reaction_given);
   }
   if (s.controller.type == "hybrid") {
     const auto x = top.optional("controller");

@@ -15,13 +15,21 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kUnitTolerance = 1e-6;      // |‖axis‖ - 1| accepted (then normalised)
 constexpr double kRotationTolerance = 1e-6;  // |RᵀR - I| accepted for a given rotation matrix
 
-/// True when `path` is `prefix` or lies below it.
+}  // namespace
+
 bool covers(const std::string& prefix, const std::string& path) {
+  if (prefix.empty()) return true;
   if (path.rfind(prefix, 0) != 0) return false;
   return path.size() == prefix.size() || path[prefix.size()] == '.' || path[prefix.size()] == '[';
 }
 
-}  // namespace
+const std::string& source_of(const Context& c, const std::string& path) {
+  const Origin* best = nullptr;
+  for (const Origin& o : c.origins) {
+    if (covers(o.path, path) && (best == nullptr || o.path.size() >= best->path.size())) best = &o;
+  }
+  return best != nullptr ? best->source : c.source;
+}
 
 YAML::Node parse(const std::string& text, const std::string& source) {
   try {
@@ -39,7 +47,7 @@ void fail(const Context& c, int line, const std::string& path, const std::string
     if (covers(it->first, path))
       throw InputError(c.source + ": --set " + it->second + ": " + path + ": " + rule);
   }
-  throw InputError(c.source + ":" + std::to_string(line) + ": " + path + ": " + rule);
+  throw InputError(source_of(c, path) + ":" + std::to_string(line) + ": " + path + ": " + rule);
 }
 
 void fail(const Context& c, const Field& f, const std::string& rule) {

@@ -18,6 +18,13 @@
 
 namespace tendril::model::yaml {
 
+/// Where the fields at and below `path` were written, in a tree merged from several files (a
+/// scenario's extends): "" is the whole tree.
+struct Origin {
+  std::string path;
+  std::string source;
+};
+
 /// What applies to the whole file: where it came from, its units and the overrides applied.
 struct Context {
   std::string source;
@@ -25,7 +32,15 @@ struct Context {
   bool degrees = false;
   /// (field path set, the --set argument): an error below such a path names the argument.
   std::vector<std::pair<std::string, std::string>> overrides;
+  /// The files of a merged tree: the longest path that covers a field names its file (the
+  /// later of two equal ones); a field none covers is `source`'s.
+  std::vector<Origin> origins;
 };
+
+/// True when `path` is `prefix` or lies below it ("a" covers "a.b" and "a[0]", "" everything).
+bool covers(const std::string& prefix, const std::string& path);
+/// The file the field at `path` was written in (Context::origins, else Context::source).
+const std::string& source_of(const Context& c, const std::string& path);
 
 /// A YAML node with the path of the field it holds and the 1-based line to report.
 struct Field {

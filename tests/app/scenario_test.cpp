@@ -269,6 +269,57 @@ TEST(Extends, ChainsFilesRelativeToEachOther) {
   fs::remove_all(dir);
 }
 
+TEST(Extends, ABasesFilesAreFoundFromItsOwnFolderAndItsFieldsErrorsNameIt) {
+  const fs::path dir = scratch_dir("extends_origin");
+  fs::create_directories(dir / "bases");
+  write_file(dir / "bases" / "still.csv", "t,x,y,z,qx,qy,qz,qw\n0,0,0,0,0,0,0,1\n2,0,0,0,0,0,0,1\n");
+  write_file(dir / "bases" / "still.yaml", "extends: teleop-track\nangles: deg\nmaster:\n  file: still.csv\n");
+  write_file(dir / "mine.yaml", "extends: bases/still.yaml\nangles: deg\nduration: 1\n");
+  const auto absolute = [](const fs::path& p) { return fs::absolute(p).lexically_normal().string(); };
+  // The base's master file is beside the base, not beside this file.
+  EXPECT_EQ(load_scenario_file((dir / "mine.yaml").string()).master.file, absolute(dir / "bases" / "still.csv"));
+  // A built-in base's data file is its embedded copy, whatever folder the file that extends it is in.
+  write_file(dir / "track.yaml", "extends: teleop-track\nangles: deg\nduration: 1\n");
+  EXPECT_EQ(load_scenario_file((dir / "track.yaml").string()).master.file, "builtin:data/teleop-track.csv");
+  // What this file writes is relative to this file, and a --set value to the scenario's folder.
+  write_file(dir / "own.yaml", "extends: bases/still.yaml\nangles: deg\nmaster: {file: bases/still.csv}\n");
+  EXPECT_EQ(load_scenario_file((dir / "own.yaml").string()).master.file, absolute(dir / "bases" / "still.csv"));
+  EXPECT_EQ(load_scenario_file((dir / "mine.yaml").string(), {"master.file=bases/still.csv"}).master.file,
+            absolute(dir / "bases" / "still.csv"));
+  // A field of the base made wrong by this file (another robot: the base's configuration has 6
+  // values) is reported at the base's file and line, where it is written.
+  write_file(dir / "robot.yaml", "extends: collision-free\nunits: mm\nangles: deg\nrobot: probe1seg\n");
+  std::string e = error_of([&] { load_scenario_file((dir / "robot.yaml").string()); });
+  int from_line = 0;  // the line of trajectory.from in the base
+  std::ifstream base_file(kSourceDir + "/scenarios/collision-free.yaml");
+  int n = 0;
+  for (std::string line; from_line == 0 && std::getline(base_file, line);) {
+    ++n;
+    if (line.rfind("  from:", 0) == 0) from_line = n;
+  }
+  ASSERT_GT(from_line, 0);
+  EXPECT_NE(e.find("builtin:collision-free:" + std::to_string(from_line) + ": trajectory.from: must be a list of 3 values"),
+            std::string::npos)
+      << e;
+  // Through a chain, each field names the file that wrote it last.
+  write_file(dir / "bases" / "probe.yaml", "extends: free-motion\nangles: deg\nrobot: probe1seg\n"
+                                           "trajectory: {from: [0, 60, 0], to: [0, 50, 10]}\n");
+  write_file(dir / "back.yaml", "extends: bases/probe.yaml\nangles: deg\nrobot: bajo3seg\n");
+  e = error_of([&] { load_scenario_file((dir / "back.yaml").string()); });
+  EXPECT_NE(e.find((dir / "bases" / "probe.yaml").string() + ":4: trajectory.from: must be a list of 6 values"),
+            std::string::npos)
+      << e;
+  // A base that is wrong alone says which file it is the base of.
+  write_file(dir / "over.yaml", "extends: robot.yaml\nunits: mm\nangles: deg\n");
+  e = error_of([&] { load_scenario_file((dir / "over.yaml").string()); });
+  EXPECT_NE(e.find("(checking 'robot.yaml', the base of " + (dir / "over.yaml").string() + ":1)"), std::string::npos) << e;
+  write_file(dir / "fixed.yaml", "extends: collision-free\nunits: mm\nangles: deg\nrobot: probe1seg\n"
+                                 "trajectory: {from: [0, 0, 0], to: [0, 0, 0], duration: x}\n");
+  e = error_of([&] { load_scenario_file((dir / "fixed.yaml").string()); });
+  EXPECT_NE(e.find("fixed.yaml:5: trajectory.duration: must be a number"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 TEST(Extends, BadBasesAreErrorsNamingTheFileAndTheRule) {
   const fs::path dir = scratch_dir("extends_bad");
   auto load = [&](const std::string& file) { return error_of([&] { load_scenario_file((dir / file).string()); }); };
@@ -920,6 +971,9 @@ const std::map<std::string, std::string>& bad_cases() {
       {"teleop_without_master.yaml",
        "teleop_without_master.yaml:3: controller: type teleop needs a master (master.type csv or "
        "targets)"},
+      {"contact_models_count.yaml",
+       "contact_models_count.yaml:5: sensing.collision.contact_model: has 2 contact models, robot 'bajo3seg' has "
+       "3 segments: give one per segment, or one for all"},
       {"duplicate_key.yaml",
        "duplicate_key.yaml:4: duration: duplicate key (first given at line 2)"},
       {"dropout_probability.yaml",
