@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "app_util.hpp"
@@ -122,6 +123,16 @@ std::vector<std::string> experiment_columns(const ExperimentResult& r) {
   return columns;
 }
 
+namespace {
+
+/// The row's value in `column`; null when the row has none.
+const ExperimentValue* cell_of(const ExperimentRow& row, const std::string& column) {
+  const auto it = std::find_if(row.cells.begin(), row.cells.end(), [&](const auto& cell) { return cell.first == column; });
+  return it == row.cells.end() ? nullptr : &it->second;
+}
+
+}  // namespace
+
 std::string experiment_csv(const ExperimentResult& r) {
   const std::vector<std::string> columns = experiment_columns(r);
   std::string out;
@@ -130,13 +141,12 @@ std::string experiment_csv(const ExperimentResult& r) {
   for (const ExperimentRow& row : r.rows) {
     for (size_t c = 0; c < columns.size(); ++c) {
       if (c) out += ",";
-      const auto it = std::find_if(row.cells.begin(), row.cells.end(),
-                                   [&](const auto& cell) { return cell.first == columns[c]; });
-      if (it == row.cells.end()) continue;
-      if (const double* d = std::get_if<double>(&it->second)) {
+      const ExperimentValue* v = cell_of(row, columns[c]);
+      if (v == nullptr) continue;
+      if (const double* d = std::get_if<double>(v)) {
         if (std::isfinite(*d)) out += detail::shortest(*d);
       } else {
-        out += csv_field(std::get<std::string>(it->second));
+        out += csv_field(std::get<std::string>(*v));
       }
     }
     out += "\n";
@@ -159,8 +169,29 @@ ReportData experiment_report_data(const ExperimentResult& r) {
   d.plots = r.plots;
   d.metrics = r.metrics;
   for (const CheckResult& c : r.checks) d.checks.push_back({c.name, c.ok, c.value, c.limit});
-  // The table, shown verbatim where a scenario's YAML goes.
-  d.scenario_yaml = experiment_csv(r);
+  // A summary page: the plots first, the rows as a table (4 significant digits; rows.csv and
+  // experiment.json keep every digit).
+  d.replay = false;
+  ReportTable table;
+  table.title = "Rows (rows.csv)";
+  table.columns = experiment_columns(r);
+  for (const ExperimentRow& row : r.rows) {
+    std::vector<std::string> cells;
+    for (const std::string& c : table.columns) {
+      const ExperimentValue* v = cell_of(row, c);
+      char buf[32] = "";
+      if (v == nullptr) {
+        cells.emplace_back();
+      } else if (const double* x = std::get_if<double>(v)) {
+        if (std::isfinite(*x)) std::snprintf(buf, sizeof buf, "%.4g", *x);  // as rows.csv: none when not finite
+        cells.emplace_back(buf);
+      } else {
+        cells.push_back(std::get<std::string>(*v));
+      }
+    }
+    table.rows.push_back(std::move(cells));
+  }
+  d.table = std::move(table);
   return d;
 }
 

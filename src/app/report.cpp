@@ -109,6 +109,7 @@ PageJson page_data(const ReportData& d) {
   j["format"] = "tendril-report/1";
   j["robot"] = d.robot;
   j["scenario"] = d.scenario;
+  j["replay"] = d.replay;
   j["links"] = PageJson::array();
   for (const ReportLink& l : d.links)
     j["links"].push_back({{"name", l.name},
@@ -243,6 +244,18 @@ std::string events_table(const ReportData& d) {
   return o + "</tbody>\n</table>\n";
 }
 
+std::string rows_table(const ReportTable& t) {
+  std::string o = "<div class=\"rows-wrap\">\n<table class=\"rows\">\n<thead><tr>";
+  for (const std::string& c : t.columns) o += "<th>" + xml_escape(c) + "</th>";
+  o += "</tr></thead>\n<tbody>\n";
+  for (const auto& row : t.rows) {
+    o += "<tr>";
+    for (const std::string& cell : row) o += "<td>" + xml_escape(cell) + "</td>";
+    o += "</tr>\n";
+  }
+  return o + "</tbody>\n</table>\n</div>\n";
+}
+
 std::string figures_list(const ReportData& d) {
   std::string o;
   for (const ReportPlot& p : d.plots) {
@@ -357,6 +370,13 @@ void validate_report(const ReportData& d) {
   }
   for (size_t i = 0; i < d.events.size(); ++i)
     if (!std::isfinite(d.events[i].t)) fail(idx("events", i) + ".t", "must be finite");
+  if (d.table) {
+    for (size_t i = 0; i < d.table->rows.size(); ++i) {
+      if (d.table->rows[i].size() != d.table->columns.size())
+        fail(idx("table.rows", i), std::to_string(d.table->rows[i].size()) + " cells for " +
+                                       std::to_string(d.table->columns.size()) + " columns");
+    }
+  }
   std::set<std::string> stems;
   for (size_t i = 0; i < d.plots.size(); ++i) {
     const ReportPlot& p = d.plots[i];
@@ -413,22 +433,30 @@ std::string report_html(const ReportData& d) {
   o += "<style>\n" + detail::report_bundle_css() + "\n</style>\n</head>\n<body>\n";
   o += "<header class=\"top\">\n<div class=\"brand\">Tendril <span>run report</span></div>\n";
   o += "<h1>" + xml_escape(title) + "</h1>\n<div class=\"facts\">\n" + facts + "</div>\n" + badge;
-  o += "</header>\n<main>\n";
-  o += "<section class=\"card replay\" id=\"replay\">\n<h2>Replay</h2>\n"
-       "<div class=\"viewer\" id=\"viewer\"><noscript><p class=\"empty\">The 3-D replay needs "
-       "JavaScript.</p></noscript></div>\n<div class=\"controls\" id=\"controls\"></div>\n"
-       "</section>\n";
+  o += std::string("</header>\n<main") + (d.replay ? "" : " class=\"summary\"") + ">\n";
+  if (d.replay) {
+    o += "<section class=\"card replay\" id=\"replay\">\n<h2>Replay</h2>\n"
+         "<div class=\"viewer\" id=\"viewer\"><noscript><p class=\"empty\">The 3-D replay needs "
+         "JavaScript.</p></noscript></div>\n<div class=\"controls\" id=\"controls\"></div>\n"
+         "</section>\n";
+  }
   o += "<section class=\"card results\" id=\"results\">\n<h2>Checks</h2>\n" + checks_table(d) +
        "<h2>Metrics</h2>\n" + metrics_table(d) + "</section>\n";
-  o += "<section class=\"card signals\" id=\"signals\">\n<h2>Signals</h2>\n"
-       "<p class=\"hint\">Drag to zoom, double-click to zoom out, click to move the replay "
-       "there.</p>\n<div class=\"plots\" id=\"plots\"></div>\n</section>\n";
-  o += "<section class=\"card events-card\" id=\"events\">\n<h2>Events</h2>\n" + events_table(d) +
-       "</section>\n";
-  o += "<section class=\"card scenario\" id=\"scenario\">\n<h2>Scenario</h2>\n"
-       "<pre><code id=\"scenario-text\">" +
-       xml_escape(d.scenario_yaml.empty() ? "# no scenario text" : d.scenario_yaml) +
-       "</code></pre>\n";
+  o += std::string("<section class=\"card signals\" id=\"signals\">\n<h2>") + (d.replay ? "Signals" : "Plots") +
+       "</h2>\n<p class=\"hint\">Drag to zoom, double-click to zoom out" +
+       (d.replay ? ", click to move the replay there" : "") + ".</p>\n<div class=\"plots\" id=\"plots\"></div>\n</section>\n";
+  if (d.replay || !d.events.empty()) {
+    o += "<section class=\"card events-card\" id=\"events\">\n<h2>Events</h2>\n" + events_table(d) +
+         "</section>\n";
+  }
+  if (d.table) {
+    o += "<section class=\"card scenario\" id=\"table\">\n<h2>" + xml_escape(d.table->title) + "</h2>\n" +
+         rows_table(*d.table);
+  } else {
+    o += "<section class=\"card scenario\" id=\"scenario\">\n<h2>Scenario</h2>\n"
+         "<pre><code id=\"scenario-text\">" +
+         xml_escape(d.scenario_yaml.empty() ? "# no scenario text" : d.scenario_yaml) + "</code></pre>\n";
+  }
   const std::string figures = figures_list(d);
   if (!figures.empty()) o += "<h2>Figures</h2>\n" + figures;
   o += "</section>\n</main>\n";

@@ -229,6 +229,27 @@ test('a report with no frames and no plots opens cleanly and says so', async () 
   await p.close();
 });
 
+test('a summary page (an experiment) has no replay, draws its plots and shows its rows as a table', async () => {
+  const dir = path.join(args.out, 'summary');
+  fs.rmSync(dir, { recursive: true, force: true });
+  const made = spawnSync(args.demo, ['--summary', dir], { encoding: 'utf8' });
+  assert.equal(made.status, 0, made.stderr);
+  const p = await browser.newPage({ viewport: { width: 1300, height: 1000 } });
+  const errors = [];
+  p.on('console', (msg) => { if (msg.type() === 'error') errors.push(msg.text()); });
+  p.on('pageerror', (err) => errors.push(`uncaught: ${err.message}`));
+  await p.goto(pathToFileURL(path.join(dir, 'report.html')).href);
+  await p.waitForFunction(() => window.tendrilReport && window.tendrilReport.ready, null, { timeout: 20000 });
+  assert.equal(await p.locator('#replay').count(), 0, 'no replay panel');
+  assert.equal(await p.locator('#events').count(), 0, 'no empty events panel');
+  assert.equal(await p.locator('#plots .plot canvas').count() >= 2, true, 'both plots drawn');
+  assert.equal(await p.locator('#table table.rows tbody tr').count(), 40);
+  assert.match(await p.textContent('#table'), /<0\.5>/, 'cells are text, escaped');
+  assert.deepEqual(errors, []);
+  await p.screenshot({ path: path.join(args.out, 'summary.png'), fullPage: true });
+  await p.close();
+});
+
 test('a static SVG figure opens and shows its curves', async () => {
   const svg_path = path.join(run_dir, 'figures', 'tip-position.svg');
   const fig = await browser.newPage({ viewport: { width: 760, height: 440 } });

@@ -265,6 +265,25 @@ TEST(ReportPage, ChecksAndMetricsAreInTheStaticTable) {
             std::string::npos);
 }
 
+TEST(ReportPage, ASummaryPageHasNoReplayAndShowsItsTable) {
+  ReportData d = small_report();
+  d.replay = false;
+  d.table = ReportTable{"Rows (rows.csv)", {"kind", "value"}, {{"free", "0.5"}, {"a<b", ""}}};
+  const std::string html = report_html(d);
+  EXPECT_EQ(html.find("id=\"replay\""), std::string::npos);
+  EXPECT_EQ(html.find("id=\"scenario-text\""), std::string::npos) << "the table replaces the scenario text";
+  EXPECT_NE(html.find("<main class=\"summary\">"), std::string::npos);
+  EXPECT_NE(html.find("<h2>Rows (rows.csv)</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<tr><td>a&lt;b</td><td></td></tr>"), std::string::npos);
+  EXPECT_NE(html.find("\"replay\":false"), std::string::npos) << "the page's script knows";
+  // A run's page keeps its replay, and its events panel even when empty.
+  d.replay = true;
+  d.events.clear();
+  const std::string run = report_html(d);
+  EXPECT_NE(run.find("id=\"replay\""), std::string::npos);
+  EXPECT_NE(run.find("id=\"events\""), std::string::npos);
+}
+
 TEST(ReportValidation, RejectsInconsistentDataNamingTheField) {
   struct Case {
     const char* field;
@@ -272,6 +291,8 @@ TEST(ReportValidation, RejectsInconsistentDataNamingTheField) {
   };
   const std::vector<Case> cases = {
       {"frames: 2 frames for 3 time stamps", [](ReportData& d) { d.frames.pop_back(); }},
+      {"table.rows[1]: 1 cells for 2 columns",
+       [](ReportData& d) { d.table = ReportTable{"rows", {"a", "b"}, {{"1", "2"}, {"3"}}}; }},
       {"time[2]: time stamps must not decrease", [](ReportData& d) { d.time[2] = 0.05; }},
       {"time[1]: must be finite", [](ReportData& d) { d.time[1] = NAN; }},
       {"frames[1].centrelines: 2 polylines for 1 links",

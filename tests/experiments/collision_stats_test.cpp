@@ -206,12 +206,36 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
       EXPECT_NEAR(near / trials, std::isnan(overall) ? 0.0 : overall, 1e-12) << s;
     }
   }
-  ASSERT_EQ(r.plots.size(), 2u);
-  EXPECT_EQ(r.plots[0].id, "detection-by-force");
-  EXPECT_EQ(r.plots[1].id, "location-by-force");
+  ASSERT_EQ(r.plots.size(), 5u);
+  EXPECT_EQ(r.plots[0].id, "free-motion-margin");
+  EXPECT_EQ(r.plots[1].id, "latency");
+  EXPECT_EQ(r.plots[2].id, "sigma-error");
+  EXPECT_EQ(r.plots[3].id, "detection-by-force");
+  EXPECT_EQ(r.plots[4].id, "location-by-force");
   for (const ReportPlot& p : r.plots) {
-    EXPECT_EQ(p.series.size(), 3u) << p.id;
-    EXPECT_EQ(p.time.size(), p.series[0].values.size()) << p.id;
+    EXPECT_EQ(p.series.size(), p.id == "free-motion-margin" ? 4u : 3u) << p.id;
+    for (const ReportSeries& q : p.series) EXPECT_EQ(p.time.size(), q.values.size()) << p.id << " " << q.name;
+  }
+  // Free motion: each statistic sorted, ending at its largest value (the metric), against 1.
+  const ReportPlot& margin = r.plots[0];
+  const double h = experiments::detector_from_overrides(ExperimentOptions{}).smd.cusum_limit;
+  EXPECT_EQ(margin.series[0].values.back(), metric(r, "free.max_mu_over_epsilon"));
+  EXPECT_EQ(margin.series[1].values.back(), metric(r, "free.max_cusum") / h);
+  EXPECT_EQ(margin.series[2].values.back(), metric(r, "free.max_jfd_over_xi"));
+  EXPECT_TRUE(std::is_sorted(margin.series[0].values.begin(), margin.series[0].values.end()));
+  EXPECT_EQ(margin.series[3].values, std::vector<double>(margin.time.size(), 1.0));
+  // The shares of contacts found within a latency and located within an error: rising from 0 to
+  // the detection rate (every latency here is under the plot's 1.5 s) and to at most the located rate.
+  for (size_t k = 0; k < 3; ++k) {
+    const std::string s = "seg" + std::to_string(k + 1);
+    const std::vector<double>& lat = r.plots[1].series[k].values;
+    const std::vector<double>& sig = r.plots[2].series[k].values;
+    EXPECT_TRUE(std::is_sorted(lat.begin(), lat.end())) << s;
+    EXPECT_TRUE(std::is_sorted(sig.begin(), sig.end())) << s;
+    EXPECT_EQ(lat.front(), 0.0) << s;
+    ASSERT_LE(metric(r, "latency_s.max"), 1.5);
+    EXPECT_NEAR(lat.back(), metric(r, "detection_rate." + s), 1e-12) << s;
+    EXPECT_LE(sig.back(), metric(r, "located_rate." + s) + 1e-12) << s;
   }
   EXPECT_TRUE(r.metrics.count("latency_s.p95"));
   EXPECT_TRUE(r.metrics.count("dual_discrimination_rate"));

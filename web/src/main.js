@@ -30,14 +30,16 @@ function main() {
   const store = create_store(data.time);
   const viewer_box = document.getElementById('viewer');
 
+  // A summary page (an experiment's) has no replay panel.
   let viewer = null;
-  if (data.frames.length) {
+  if (viewer_box && data.frames.length) {
     viewer = create_viewer(viewer_box, data, store);
     viewer_box.append(legend(data));
-  } else {
+  } else if (viewer_box) {
     viewer_box.append(el('div', { class: 'viewer-message' }, 'This run recorded no robot shapes.'));
   }
-  create_controls(document.getElementById('controls'), data, store, viewer);
+  const controls = document.getElementById('controls');
+  if (controls) create_controls(controls, data, store, viewer);
   const plots = create_plots(document.getElementById('plots'), data, store);
 
   for (const a of document.querySelectorAll('a.seek')) {
@@ -45,7 +47,8 @@ function main() {
       ev.preventDefault();
       store.pause();
       store.seek(Number(a.dataset.t));
-      document.getElementById('replay').scrollIntoView({ behavior: 'smooth', block: 'nearest' });
+      const replay = document.getElementById('replay');
+      if (replay) replay.scrollIntoView({ behavior: 'smooth', block: 'nearest' });
     });
   }
   const code = document.getElementById('scenario-text');
@@ -55,7 +58,7 @@ function main() {
   window.tendrilReport = { data, store, viewer, plots: plots.map((p) => p.chart), ready: true };
 
   // Play the run once on opening.
-  if (data.time.length > 1) setTimeout(() => store.play(), 400);
+  if (viewer_box && data.time.length > 1) setTimeout(() => store.play(), 400);
 }
 
 main();

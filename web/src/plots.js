@@ -118,12 +118,19 @@ function make_chart(plot, data, store, card) {
         values: (u, ticks) => ticks.map((v) => Number((v * scale.factor).toPrecision(6)).toString()),
       },
     ],
-    cursor: { sync: { key: 'tendril-time' }, drag: { x: true, y: false } },
+    // Plots of a run share its time axis; a summary page's plots each have their own x.
+    cursor: data.replay === false ? { drag: { x: true, y: false } }
+      : { sync: { key: 'tendril-time' }, drag: { x: true, y: false } },
     legend: { live: true },
     hooks: { draw: [events_hook(data.events)] },
   };
   const columns = [plot.time, ...plot.series.map((s) => s.values)];
   const u = new uPlot(opts, columns, holder);
+  new ResizeObserver(() => {
+    const w = Math.max(holder.clientWidth, 300);
+    if (Math.abs(w - u.width) > 1) u.setSize({ width: w, height: 250 });
+  }).observe(holder);
+  if (data.replay === false) return u;  // no replay: no time line, and a click moves nothing
 
   // The replay time as a line in the overlay (no redraw of the curves needed).
   const marker = el('div', { class: 'time-marker' });
@@ -148,11 +155,6 @@ function make_chart(plot, data, store, card) {
     store.pause();
     store.seek(u.posToVal(ev.clientX - rect.left, 'x'));
   });
-
-  new ResizeObserver(() => {
-    const w = Math.max(holder.clientWidth, 300);
-    if (Math.abs(w - u.width) > 1) u.setSize({ width: w, height: 250 });
-  }).observe(holder);
   return u;
 }
 

@@ -105,6 +105,14 @@ struct ReportCheck {
   double limit = 0.0;
 };
 
+/// A table of results shown where a run's scenario text goes (an experiment's rows): the
+/// cells as they read, one per column ("" for none).
+struct ReportTable {
+  std::string title;  ///< e.g. "Rows (rows.csv)"
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;
+};
+
 /// Everything a report shows. The runner fills it; write_report validates it.
 struct ReportData {
   std::string title;                  ///< page title; empty: "<scenario> on <robot>"
@@ -124,6 +132,10 @@ struct ReportData {
   std::map<std::string, double> metrics;  ///< dotted name -> value (SI)
   std::vector<ReportCheck> checks;
   std::string scenario_yaml;  ///< the resolved scenario, shown verbatim
+  /// false: a summary page (an experiment's) without the 3-D replay and, when there are none,
+  /// the events; the plots come first.
+  bool replay = true;
+  std::optional<ReportTable> table;  ///< shown instead of scenario_yaml when set
 };
 
 /// What write_report wrote, as absolute or run_dir-relative paths as given.

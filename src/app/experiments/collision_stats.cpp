@@ -81,6 +81,26 @@ bool detected_after_contact(const CollisionTrialOutcome::Segment& s) {
   return s.touched && s.detection.collision && s.detection.time >= s.contact_time;
 }
 
+/// The share of `total` trials whose value is at most x, on the grid x = 0, step, ... (an
+/// empirical distribution; it ends at values.size() / total, below 1 when some trials have none).
+ReportSeries share_at_most(const std::string& name, std::vector<double> values, int total, double step, int points) {
+  std::sort(values.begin(), values.end());
+  ReportSeries s{name, "", {}};
+  s.values.reserve(static_cast<size_t>(points));
+  for (int i = 0; i < points; ++i) {
+    const double x = step * i;
+    const auto k = std::upper_bound(values.begin(), values.end(), x) - values.begin();
+    s.values.push_back(total > 0 ? static_cast<double>(k) / total : kNaN);
+  }
+  return s;
+}
+
+std::vector<double> grid(double step, int points) {
+  std::vector<double> x(static_cast<size_t>(points));
+  for (int i = 0; i < points; ++i) x[static_cast<size_t>(i)] = step * i;
+  return x;
+}
+
 }  // namespace
 
 ExperimentResult run_collision_stats(const ExperimentOptions& options) {
@@ -119,6 +139,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     row.add("first_failure_s", o.first_failure_time);
   };
   double max_ratio = 0.0, max_cusum = 0.0, max_jfd_ratio = 0.0;
+  std::vector<double> free_ratio, free_cusum, free_jfd;  // each free trial's largest, over its alarm level
   for (int i = 0; i < n; ++i) {
     progress("free-motion", i);
     std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>(i)));
@@ -139,6 +160,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     max_ratio = std::max(max_ratio, ratio);
     max_cusum = std::max(max_cusum, cusum);
     max_jfd_ratio = std::max(max_jfd_ratio, jfd_ratio);
+    free_ratio.push_back(ratio);
+    if (detector.smd.cusum_limit > 0.0) free_cusum.push_back(cusum / detector.smd.cusum_limit);
+    free_jfd.push_back(jfd_ratio);
     ExperimentRow row;
     row.add("kind", "free")
         .add("trial", static_cast<double>(i))
@@ -154,6 +178,26 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   res.metrics["free.max_cusum"] = max_cusum;
   res.metrics["free.max_jfd_over_xi"] =
       detector.combination != sensing::DetectorCombination::kSmd ? max_jfd_ratio : kNaN;
+  if (n > 0) {
+    // How close free motion comes to an alarm: 1 is each statistic's threshold.
+    ReportPlot margin;
+    margin.id = "free-motion-margin";
+    margin.title = "Free motion: each trial's largest detector statistic over its alarm level";
+    margin.y_label = "largest value / alarm level";
+    margin.x_label = "free-motion trials, sorted by each statistic";
+    margin.time = grid(1.0, n);
+    auto sorted = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v;
+    };
+    margin.series.push_back({"SMD mu_b / epsilon", "", sorted(free_ratio)});
+    if (!free_cusum.empty()) margin.series.push_back({"SMD CUSUM S / h", "", sorted(free_cusum)});
+    if (detector.combination != sensing::DetectorCombination::kSmd) {
+      margin.series.push_back({"JFD chi / xi", "", sorted(free_jfd)});
+    }
+    margin.series.push_back({"threshold", "", std::vector<double>(static_cast<size_t>(n), 1.0)});
+    res.plots.push_back(std::move(margin));
+  }
 
   // Single contacts on each segment.
   std::vector<double> latencies, latencies_any;
@@ -173,12 +217,28 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   location_by_force.y_label = "estimated disk within 1 of the true disk";
   location_by_force.x_label = by_force.x_label;
   location_by_force.time = by_force.time;
+  constexpr double kLatencyStep = 0.01;  // [s]
+  constexpr int kLatencyPoints = 151;    // 0 - 1.5 s
+  ReportPlot latency_share;
+  latency_share.id = "latency";
+  latency_share.title = "Single contacts detected within a latency (from the first plant contact)";
+  latency_share.y_label = "share of the valid contacts";
+  latency_share.x_label = "latency [s] (target: median <= 0.6 s)";
+  latency_share.time = grid(kLatencyStep, kLatencyPoints);
+  constexpr double kSigmaStep = 0.005;
+  constexpr int kSigmaPoints = 101;  // 0 - 0.5 L
+  ReportPlot sigma_share;
+  sigma_share.id = "sigma-error";
+  sigma_share.title = "Single contacts located within an error of sigma";
+  sigma_share.y_label = "share of the valid contacts";
+  sigma_share.x_label = "|sigma estimated - sigma true| / segment length (target: median <= 0.1)";
+  sigma_share.time = grid(kSigmaStep, kSigmaPoints);
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
     int touched = 0, detected = 0, detected_soon = 0, detected_any = 0, located = 0, within1 = 0;
     int within1_tracker = 0, by_forces = 0, identified = 0;
-    std::vector<double> sigma_err, sigma_err_tracker, found_force, missed_force;
+    std::vector<double> sigma_err, sigma_err_tracker, found_force, missed_force, latency;
     std::array<int, kForceBins.size()> bin_trials{}, bin_detected{}, bin_within1{};
     for (int i = 0; i < n; ++i) {
       progress(seg_name(k).c_str(), i);
@@ -227,6 +287,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
       if (det && s.detection.identified) row.add("identified_from", seg_name(s.detection.identified_from));
       if (det) {
         latencies.push_back(s.detection.time - s.contact_time);
+        latency.push_back(s.detection.time - s.contact_time);
         row.add("latency_s", s.detection.time - s.contact_time);
       }
       double first_det = std::numeric_limits<double>::infinity();
@@ -308,7 +369,11 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     }
     by_force.series.push_back(std::move(rate));
     location_by_force.series.push_back(std::move(near));
+    latency_share.series.push_back(share_at_most(nm, latency, touched, kLatencyStep, kLatencyPoints));
+    sigma_share.series.push_back(share_at_most(nm, sigma_err, touched, kSigmaStep, kSigmaPoints));
   }
+  res.plots.push_back(std::move(latency_share));
+  res.plots.push_back(std::move(sigma_share));
   res.plots.push_back(std::move(by_force));
   res.plots.push_back(std::move(location_by_force));
   res.metrics["latency_s.median"] = quantile(latencies, 0.5);
