@@ -813,13 +813,22 @@ void read_sensing(const Context& c, const Field& f, const model::Robot& robot, S
     const MapReader jm(c, *j, allowed_keys("sensing.collision.jfd"));
     if (const auto x = jm.optional("model")) o.jfd_model = read_choice(c, *x, "model", {"capstan", "fraction"});
     if (const auto x = jm.optional("xi_floor")) o.jfd_xi_floor = read_si(c, *x, Sign::kNonNegative);
+    // The ranges of sensing::JfdOptions::is_valid, checked here to name the field.
+    auto below_one = [&](const Field& x, const char* what) {
+      const double v = read_si(c, x, Sign::kNonNegative);
+      if (!(v < 1.0)) fail(c, x, std::string("must be below 1 (") + what + "; got " + fmt(v) + ")");
+      return v;
+    };
     if (const auto x = jm.optional("residual_fraction"))
-      o.jfd_residual_fraction = read_si(c, *x, Sign::kNonNegative);
+      o.jfd_residual_fraction = below_one(*x, "a fraction of the robot-side force");
     if (const auto x = jm.optional("load_cell_noise"))
       o.jfd_load_cell_noise = read_si(c, *x, Sign::kNonNegative);
     if (const auto x = jm.optional("friction_fraction"))
-      o.jfd_friction_fraction = read_si(c, *x, Sign::kNonNegative);
-    if (const auto x = jm.optional("alpha")) o.jfd_alpha = read_si(c, *x, Sign::kPositive);
+      o.jfd_friction_fraction = below_one(*x, "a fraction of the measured load");
+    if (const auto x = jm.optional("alpha")) {
+      o.jfd_alpha = read_si(c, *x, Sign::kPositive);
+      if (!(o.jfd_alpha >= 1.0)) fail(c, *x, "must be at least 1 (a margin on the bound; got " + fmt(o.jfd_alpha) + ")");
+    }
     if (const auto x = jm.optional("window_q")) o.jfd_window_q = read_count(c, *x, 1, 1000);
   }
 }

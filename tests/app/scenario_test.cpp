@@ -433,6 +433,13 @@ TEST(Overrides, InvalidValueIsReportedAtTheOverride) {
             "coordinate of bajo3seg [seg1.theta, seg1.delta, seg2.theta, seg2.delta, seg3.theta, "
             "seg3.delta], or a "
             "mapping {coordinate: value} (got 2 values)");
+  // The detector's ranges are the scenario's too, so the error names the --set and the field.
+  EXPECT_EQ(error_of([] { resolve_scenario("collision-seg2", {"sensing.collision.jfd.alpha=0.5"}); }),
+            "builtin:collision-seg2: --set sensing.collision.jfd.alpha=0.5: sensing.collision.jfd.alpha: must be "
+            "at least 1 (a margin on the bound; got 0.5)");
+  EXPECT_EQ(error_of([] { resolve_scenario("collision-seg2", {"sensing.collision.jfd.residual_fraction=1"}); }),
+            "builtin:collision-seg2: --set sensing.collision.jfd.residual_fraction=1: "
+            "sensing.collision.jfd.residual_fraction: must be below 1 (a fraction of the robot-side force; got 1)");
 }
 
 // ---- units ----
