@@ -431,7 +431,7 @@ std::string report_html(const ReportData& d) {
   o += "<meta name=\"generator\" content=\"tendril\">\n";
   o += "<title>" + xml_escape(title) + " \u2014 Tendril report</title>\n";
   o += "<style>\n" + detail::report_bundle_css() + "\n</style>\n</head>\n<body>\n";
-  o += "<header class=\"top\">\n<div class=\"brand\">Tendril <span>run report</span></div>\n";
+  o += "<header class=\"top\">\n<div class=\"brand\">Tendril <span>" + std::string(d.replay ? "run" : "experiment") + " report</span></div>\n";
   o += "<h1>" + xml_escape(title) + "</h1>\n<div class=\"facts\">\n" + facts + "</div>\n" + badge;
   o += std::string("</header>\n<main") + (d.replay ? "" : " class=\"summary\"") + ">\n";
   if (d.replay) {

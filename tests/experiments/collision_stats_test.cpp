@@ -424,6 +424,37 @@ TEST(ContactEstimationExperiment, OneTrialPerDiskGivesTheTableOfMeanSmdPerGuesse
   // model 3 of 5 (d2 is not detected, d6 reads d0) and sigma within 10 % of L (median).
   EXPECT_GE(metric(r, "disk_within_1.seg2"), 0.6);
   EXPECT_LE(metric(r, "sigma_error_frac.median.seg2"), 0.1);
+  // The tables as plots: per segment one curve per disk touched over the guessed disks d0 ... d7,
+  // the row's own mean SMDs (one trial each, m; the rows are in mm); then sigma / L by disk.
+  ASSERT_EQ(r.plots.size(), 4u);
+  for (size_t k = 0; k < 3; ++k) {
+    const ReportPlot& p = r.plots[k];
+    const std::string seg = "seg" + std::to_string(k + 1);
+    EXPECT_EQ(p.id, "smd-by-guessed-disk-" + seg);
+    ASSERT_EQ(p.series.size(), 5u);
+    EXPECT_EQ(p.time.size(), 8u);
+    for (size_t d = 0; d < 5; ++d) {
+      const ExperimentRow& row = r.rows[k * 5 + d];
+      for (size_t j = 0; j < 8; ++j) {
+        std::string name = "d";  // appended: GCC 12 reports a false -Wrestrict for "d" + to_string
+        name += std::to_string(j);
+        const ExperimentValue* v = nullptr;
+        for (const auto& [col, x] : row.cells) if (col == name) v = &x;
+        ASSERT_NE(v, nullptr);
+        const double mm = std::get<double>(*v);
+        if (std::isnan(mm)) {
+          EXPECT_TRUE(std::isnan(p.series[d].values[j])) << seg << " d" << d + 2 << " guess " << j;
+        } else {
+          EXPECT_NEAR(p.series[d].values[j] * 1e3, mm, 1e-9) << seg << " d" << d + 2 << " guess " << j;
+        }
+      }
+    }
+  }
+  const ReportPlot& sigma = r.plots[3];
+  EXPECT_EQ(sigma.id, "sigma-by-disk");
+  ASSERT_EQ(sigma.series.size(), 4u);
+  EXPECT_EQ(sigma.series[3].name, "true disk");
+  EXPECT_EQ(sigma.series[3].values.front(), 2.0 / 7.0);
 }
 
 }  // namespace

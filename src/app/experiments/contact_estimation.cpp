@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
@@ -38,6 +39,14 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
   ExperimentResult res;
   res.robot = robot.name();
   const int first_disk = 2, last_disk = 6;
+  // Estimated sigma / L by true disk, per segment (medians over the located trials).
+  ReportPlot sigma_plot;
+  sigma_plot.id = "sigma-by-disk";
+  sigma_plot.title = "Estimated contact location by the disk touched (medians of the located trials)";
+  sigma_plot.y_label = "sigma / segment length";
+  sigma_plot.x_label = "disk touched";
+  for (int d = first_disk; d <= last_disk; ++d) sigma_plot.time.push_back(d);
+  std::vector<int> intervals_of;
   int done = 0, total = 0;
   for (int k = 0; k < nseg; ++k) {
     const int disks = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.disks;
@@ -49,7 +58,22 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
     const int intervals = st.segment.disks - 1;
     int total = 0, exact = 0, within1 = 0, world = 0, elastic = 0;
     std::vector<double> err;
-    for (int d = first_disk; d <= std::min(last_disk, intervals); ++d) {
+    intervals_of.push_back(intervals);
+    // Tables IV.1-IV.3 as a plot: per disk touched, the mean SMD of every guessed disk.
+    ReportPlot smd_plot;
+    smd_plot.id = "smd-by-guessed-disk-" + st.name;
+    smd_plot.title = st.name + ": mean SMD per guessed disk, by the disk touched (Table IV." + std::to_string(k + 1) + ")";
+    smd_plot.y_label = "mean SMD";
+    smd_plot.x_label = "guessed disk (the estimate is the smallest)";
+    for (int j = 0; j <= intervals; ++j) smd_plot.time.push_back(j);
+    ReportSeries sigma_series{st.name, "", {}};
+    for (int d = first_disk; d <= last_disk; ++d) {
+      if (d > intervals) {
+        sigma_series.values.push_back(kNaN);
+        continue;
+      }
+      std::vector<double> smd_sum(static_cast<size_t>(intervals + 1), 0.0), sigma_frac;
+      int located = 0;
       for (int i = 0; i < n; ++i) {
         options.report_progress(done++, total);
         const auto index = static_cast<std::uint64_t>((k * 100 + d) * 100003 + i);
@@ -78,6 +102,9 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
           exact += e.disk == disk_true;
           within1 += std::abs(e.disk - disk_true) <= 1;
           err.push_back(std::abs(e.sigma - s.contact_sigma) / L);
+          ++located;
+          for (int j = 0; j <= intervals; ++j) smd_sum[static_cast<size_t>(j)] += e.mean_smd[static_cast<size_t>(j)];
+          sigma_frac.push_back(e.sigma / L);
           world += e.frame == sensing::ContactFrame::kWorld;
           elastic += e.frame == sensing::ContactFrame::kElastic;
           row.add("estimate", disk_name(e.disk))
@@ -92,7 +119,13 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         }
         res.rows.push_back(row);
       }
+      ReportSeries curve{"contact at " + disk_name(d), "m", {}};
+      for (double v : smd_sum) curve.values.push_back(located > 0 ? v / located : kNaN);
+      smd_plot.series.push_back(std::move(curve));
+      sigma_series.values.push_back(quantile(sigma_frac, 0.5));
     }
+    res.plots.push_back(std::move(smd_plot));
+    sigma_plot.series.push_back(std::move(sigma_series));
     res.metrics["trials." + st.name] = total;
     res.metrics["disk_exact." + st.name] = total > 0 ? static_cast<double>(exact) / total : kNaN;
     res.metrics["disk_within_1." + st.name] = total > 0 ? static_cast<double>(within1) / total : kNaN;
@@ -107,6 +140,13 @@ ExperimentResult run_contact_estimation(const ExperimentOptions& options) {
         err.empty() ? kNaN : static_cast<double>(elastic) / static_cast<double>(err.size());
   }
   options.report_progress(total, total);
+  if (std::adjacent_find(intervals_of.begin(), intervals_of.end(), std::not_equal_to<>()) == intervals_of.end() &&
+      !intervals_of.empty()) {
+    ReportSeries truth{"true disk", "", {}};
+    for (double d : sigma_plot.time) truth.values.push_back(d / intervals_of.front());
+    sigma_plot.series.push_back(std::move(truth));
+  }
+  res.plots.push_back(std::move(sigma_plot));
   for (int k = 0; k < std::min(nseg, 2); ++k) {
     const std::string nm = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).name;
     add_check(res, "disk_within_1." + nm, ">=", 0.9);
