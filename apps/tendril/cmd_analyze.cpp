@@ -10,7 +10,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "tendril/app/analysis_report.hpp"
 #include "tendril/app/collision_trial.hpp"
+#include "tendril/app/report.hpp"
 #include "tendril/app/scenario.hpp"
 #include "tendril/model/loader.hpp"
 #include "tendril/sensing/collision_log.hpp"
@@ -36,6 +38,7 @@ struct AnalyzeCollisionOptions {
   bool tracker_location = false;  // Algorithm 5 alone, not the log's load cells
   bool no_identify = false;       // contacts stay on the segments the detectors fired on
   std::string scenario;  // non-empty: the detector options of this scenario instead of the flags
+  std::string out;       // non-empty: write report.html and figures/ there
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -130,6 +133,14 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
     throw ArgError("--detector", "'" + o.combination + "' needs load-cell columns (<q>.force) in the log");
   }
   const sensing::CollisionAnalysis a = sensing::analyze_collision_log(robot, log, opts);
+  // The report is written before anything is printed: a folder that cannot be written is an
+  // error with nothing half-done (write_report renames each file into place).
+  std::string report_html;
+  if (!o.out.empty()) {
+    app::ReportData data = app::collision_analysis_report(robot, log, a);
+    data.facts.insert(data.facts.begin() + 1, {"detector", sensing::combination_name(opts.combination)});
+    report_html = app::write_report(data, o.out).html.string();
+  }
   const auto seg_name = [&a](int k) -> Json {
     return k < 0 ? Json(nullptr) : Json(a.segments[static_cast<size_t>(k)].name);
   };
@@ -187,7 +198,8 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
                                {"lag_s", number_json(a.lag_s)},
                                {"whole_arm", a.whole_arm},
                                {"segments", segments},
-                               {"events", events}});
+                               {"events", events},
+                               {"report", report_html.empty() ? Json(nullptr) : Json(report_html)}});
     return 0;
   }
 
@@ -233,6 +245,7 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
     }
     out << "\n";
   }
+  if (!report_html.empty()) out << "\nreport: " << report_html << "\n";
   return 0;
 }
 
@@ -273,6 +286,9 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   cmd->add_flag("--no-identify", o->no_identify,
                 "Keep each contact on the segment its detectors fired on: the log's load cells do not move "
                 "it to a more distal segment whose force they carry");
+  cmd->add_option("--out", o->out,
+                  "Write a report there: report.html (the robot replayed at the commanded Psi with the "
+                  "estimated contacts, the SMD and JFD against their thresholds, the events) and figures/*.svg");
   CLI::Option* scenario = cmd->add_option(
       "--scenario", o->scenario,
       "Run the online detector of this scenario (built-in name or file: its sensing.collision and "

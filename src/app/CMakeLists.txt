@@ -12,7 +12,7 @@ tendril_layer(app
     report_figure.cpp
     scenario.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_scenarios.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin_master_data.cpp
     runner.cpp master_source.cpp simulation.cpp control_metrics.cpp collision_monitor.cpp collision_trial.cpp
-    app_util.cpp experiment.cpp
+    app_util.cpp experiment.cpp analysis_report.cpp
     force_control.cpp experiments/force_regulation.cpp experiments/csc_control.cpp
     experiments/collision_common.cpp experiments/collision_stats.cpp experiments/contact_estimation.cpp
     palpation.cpp hybrid_loop.cpp experiments/mapping_common.cpp experiments/mapping.cpp

@@ -1,5 +1,6 @@
 #include "app_util.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <ctime>
@@ -43,6 +44,16 @@ bool check_passes(const std::string& op, double v, double limit) {
   if (op == ">") return v > limit;
   if (op == "==") return v == limit;
   return false;
+}
+
+ReportLink segment_link(const model::Stage& stage) {
+  ReportLink l;
+  l.name = stage.name;
+  const model::SegmentParams& s = stage.segment;
+  const double r = s.passive ? 2.0 * s.primary.od : s.pitch_radius + s.secondary.od;
+  l.radius = std::max(r, 1e-4);
+  l.disk_radius = 0.0;
+  return l;
 }
 
 }  // namespace tendril::app::detail

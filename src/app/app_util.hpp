@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <string>
 
+#include "tendril/app/report.hpp"
+#include "tendril/model/robot.hpp"
+
 namespace tendril::app::detail {
 
 /// The shortest decimal text that reads back as exactly v ("nan" for a non-finite v).
@@ -17,6 +20,10 @@ void write_text(const std::filesystem::path& p, const std::string& text);
 
 /// Whether a configuration coordinate name is an angle (ends in .theta, .delta or .gamma).
 bool is_angle_coordinate(const std::string& name);
+
+/// A segment stage drawn in the report's replay: its name, a tube of its backbones' pitch
+/// circle (a passive segment: of its backbone), no disks.
+ReportLink segment_link(const model::Stage& stage);
 
 /// Whether `value op limit` holds (op: <= >= < > ==); a non-finite value never passes.
 bool check_passes(const std::string& op, double value, double limit);

@@ -696,13 +696,7 @@ void Loop::fill_report(ReportData& data, const RunResult& res) const {
   data.facts.push_back({"joint rate", shortest(sc_.rates.joint) + " Hz"});
   if (!sc_.description.empty()) data.facts.push_back({"description", sc_.description});
   for (size_t s = 0; s < points_per_segment_.size(); ++s) {
-    ReportLink l;
-    const model::Stage& st = robot_.stage(robot_.segment_stages()[s]);
-    l.name = st.name;
-    const double r = st.segment.passive ? 2.0 * st.segment.primary.od : st.segment.pitch_radius + st.segment.secondary.od;
-    l.radius = std::max(r, 1e-4);
-    l.disk_radius = 0.0;
-    data.links.push_back(l);
+    data.links.push_back(detail::segment_link(robot_.stage(robot_.segment_stages()[s])));
   }
   for (int f = 0; f < frames_; ++f) {
     data.time.push_back(frame_time_[static_cast<size_t>(f)]);

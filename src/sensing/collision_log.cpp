@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -282,6 +283,8 @@ CollisionAnalysis analyze_collision_log(const model::Robot& robot, const Collisi
   if (log.has_forces && !log.has_model_forces) sws = std::make_unique<statics::StaticsWorkspace>(robot);
 
   std::vector<std::vector<double>> mu_b(nseg), mu(nseg), eps(nseg), t_en(nseg), chi(nseg), t_f(nseg);
+  std::vector<SegmentAnalysis> series(nseg);  // the per-sample series, moved into the result
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   std::vector<Pose> X_MB(nseg), X_MG(nseg);
   VecX psi_dot(robot.num_psi());
   const size_t T = log.t.size();
@@ -302,6 +305,12 @@ CollisionAnalysis analyze_collision_log(const model::Robot& robot, const Collisi
     det.update_tracker(log.t[i], log.psi[i], psi_dot, X_MB, X_MG);
     for (size_t k = 0; k < nseg; ++k) {
       const SmdSample& s = det.smd(static_cast<int>(k)).last();
+      if (s.valid) {
+        series[k].smd_t.push_back(s.t);
+        series[k].mu_b_series.push_back(s.enabled ? s.mu_b : kNaN);
+        series[k].epsilon_series.push_back(s.enabled ? s.epsilon : kNaN);
+        series[k].cusum_series.push_back(s.cusum);
+      }
       if (!s.valid || !s.enabled) continue;
       mu_b[k].push_back(s.mu_b);
       mu[k].push_back(s.mu);
@@ -319,6 +328,8 @@ CollisionAnalysis analyze_collision_log(const model::Robot& robot, const Collisi
       for (size_t k = 0; k < nseg; ++k) {
         chi[k].push_back(det.jfd().state().segments[k].chi);
         t_f[k].push_back(log.t[i]);
+        series[k].chi_series.push_back(det.jfd().state().segments[k].chi);
+        series[k].xi_series.push_back(det.jfd().state().segments[k].xi);
       }
     }
   }
@@ -332,7 +343,7 @@ CollisionAnalysis analyze_collision_log(const model::Robot& robot, const Collisi
   out.zeta = options.smd.zeta_used();
   out.lag_s = options.smd.filter.lag_s();
   for (size_t k = 0; k < nseg; ++k) {
-    SegmentAnalysis a;
+    SegmentAnalysis a = std::move(series[k]);
     a.name = robot.stage(segs[k]).name;
     a.smd = summarize(mu_b[k], t_en[k]);
     a.smd_raw = summarize(mu[k], t_en[k]);

@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "report_fixture.hpp"
+#include "tendril/app/analysis_report.hpp"
+#include "tendril/sensing/synthetic.hpp"
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/model/error.hpp"
 #include "tendril/model/loader.hpp"
@@ -282,6 +284,54 @@ TEST(ReportPage, ASummaryPageHasNoReplayAndShowsItsTable) {
   const std::string run = report_html(d);
   EXPECT_NE(run.find("id=\"replay\""), std::string::npos);
   EXPECT_NE(run.find("id=\"events\""), std::string::npos);
+}
+
+TEST(AnalysisReport, ReplaysTheLogAndDrawsTheEstimateFromTheInstantItWasLocated) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  VecX a, b;
+  sensing::chapter4_trajectory(a, b);
+  const double L = robot.stage(robot.segment_stages()[1]).segment.length;
+  const sensing::SyntheticContact contact{1, 2.4, 3.0 * L / 7.0};
+  const sensing::SyntheticRun run = sensing::synthetic_run(robot, a, b, 5.0, 125.0, {&contact, 1}, nullptr);
+  sensing::CollisionLog log;
+  log.source = "synthetic";
+  log.t = run.t;
+  log.psi = run.psi;
+  log.rate_hz = 125.0;
+  for (size_t i = 0; i < run.t.size(); ++i) {
+    log.base.push_back(run.base[i][0]);
+    log.end.push_back(run.end[i]);
+  }
+  const sensing::CollisionAnalysis an = sensing::analyze_collision_log(robot, log, {});
+  const sensing::SegmentCollision& c = an.segments[1].collision;
+  ASSERT_TRUE(c.collision && c.located && c.estimate.valid);
+  const ReportData d = collision_analysis_report(robot, log, an, 25.0);
+  validate_report(d);
+  // 25 frames per second of log time, from the first row to the last.
+  EXPECT_EQ(d.time.front(), log.t.front());
+  EXPECT_EQ(d.time.back(), log.t.back());
+  EXPECT_NEAR(static_cast<double>(d.frames.size()), (log.t.back() - log.t.front()) * 25.0 + 1.0, 2.0);
+  double located_at = -1.0;
+  for (const sensing::CollisionEvent& e : an.events)
+    if (e.kind == sensing::CollisionEventKind::kContactLocated && e.segment == 1) located_at = e.t;
+  ASSERT_GT(located_at, 0.0);
+  for (size_t f = 0; f < d.frames.size(); ++f) {
+    EXPECT_EQ(d.frames[f].contacts.size(), d.time[f] >= located_at ? 1u : 0u) << d.time[f];
+  }
+  // The estimate sits on segment 2's centreline, between its base and end disks.
+  const ReportFrame& last = d.frames.back();
+  const Vec3 p = last.contacts.at(0).p_W;
+  double nearest = 1.0;
+  for (const Vec3& q : last.centrelines[1]) nearest = std::min(nearest, (q - p).norm());
+  EXPECT_LT(nearest, L / 20.0);
+  // One SMD plot per segment (no load cells: no JFD), the threshold 1 beside the ratio.
+  ASSERT_EQ(d.plots.size(), 3u);
+  EXPECT_EQ(d.plots[1].id, "smd-seg2");
+  EXPECT_EQ(d.metrics.at("collision.detected.seg2"), 1.0);
+  EXPECT_EQ(d.metrics.at("contact.sigma_est_m.seg2"), c.estimate.sigma);
+  ASSERT_TRUE(d.table.has_value());
+  EXPECT_EQ(d.table->rows.size(), 3u);
+  EXPECT_THROW(collision_analysis_report(robot, log, an, 0.0), InputError);
 }
 
 TEST(ReportValidation, RejectsInconsistentDataNamingTheField) {

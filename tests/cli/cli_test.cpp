@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -307,6 +308,42 @@ TEST(CliAnalyze, ALogWithLoadCellsIsLocatedFromThem) {
   ASSERT_EQ(t.status, 0) << t.err;
   EXPECT_NE(t.out.find("load cells"), std::string::npos) << t.out;
   std::remove(path.c_str());
+}
+
+TEST(CliAnalyze, OutWritesAReportOfTheAnalysis) {
+  // --out: the robot replayed at the log's commands with the estimated contact, the SMD and JFD
+  // of every segment against their thresholds, the events and a table of the detections.
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const double L = robot.stage(robot.segment_stages()[1]).segment.length;
+  const std::string log = "/tmp/tendril_cli_test_report_log.csv";
+  const std::string dir = "/tmp/tendril_cli_test_report";
+  std::filesystem::remove_all(dir);
+  write_load_cell_log(log, 1, 3.0 * L / 7.0, tendril::Vec3(0.0, 0.4, 0.3));
+  const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", log, "--json", "--detector", "either",
+                                "--out", dir});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = parse_json(r);
+  EXPECT_EQ(j.at("report"), dir + "/report.html");
+  ASSERT_TRUE(j.at("segments").at(1).at("detected").get<bool>()) << r.out;
+  const std::string html = read_file(dir + "/report.html");
+  EXPECT_NE(html.find("Collision analysis of " + log + " on bajo3seg"), std::string::npos);
+  EXPECT_NE(html.find("id=\"replay\""), std::string::npos);
+  EXPECT_NE(html.find("<h2>Detections</h2>"), std::string::npos);
+  EXPECT_NE(html.find("estimated, sigma"), std::string::npos) << "segment 2's estimate is drawn";
+  for (const char* figure : {"smd-seg1", "smd-seg2", "smd-seg3", "jfd-seg1", "jfd-seg2", "jfd-seg3"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/figures/" + figure + ".svg")) << figure;
+  }
+  // The text output names the report.
+  const Result t = run_tendril({"analyze", "collision", "bajo3seg", "--log", log, "--out", dir});
+  ASSERT_EQ(t.status, 0) << t.err;
+  EXPECT_NE(t.out.find("report: " + dir + "/report.html"), std::string::npos) << t.out;
+  // A folder that cannot be made is an error before anything is printed.
+  const Result bad = run_tendril({"analyze", "collision", "bajo3seg", "--log", log, "--out", log + "/x"});
+  EXPECT_NE(bad.status, 0);
+  EXPECT_TRUE(bad.out.empty()) << bad.out;
+  EXPECT_NE(bad.err.find(log + "/x"), std::string::npos) << bad.err;
+  std::filesystem::remove_all(dir);
+  std::remove(log.c_str());
 }
 
 TEST(CliAnalyze, TheLoadCellsPlaceTheContactOnTheSegmentWhoseForceTheyCarry) {

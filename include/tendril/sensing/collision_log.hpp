@@ -58,6 +58,11 @@ struct SegmentAnalysis {
   SeriesSummary jfd;        ///< chi over the force samples [N m] (samples = 0 without forces)
   double enabled_from = 0.0, enabled_to = 0.0;  ///< first and last enabled instants [s]
   SegmentCollision collision;
+  /// The series behind the summaries, for plots. Per filtered SMD sample: its instant (the
+  /// filter's, lag removed) [s], mu_b and epsilon [m] (NaN while the gate is closed) and the
+  /// CUSUM S. Per log row with load cells (CollisionLog::t): chi and xi [N m]; empty without.
+  std::vector<double> smd_t, mu_b_series, epsilon_series, cusum_series;
+  std::vector<double> chi_series, xi_series;
 };
 
 struct CollisionAnalysis {
