@@ -91,25 +91,25 @@ ReportData collision_analysis_report(const model::Robot& robot, const sensing::C
       for (size_t i = 0; i < v.size(); ++i) r[i] = std::isfinite(v[i]) ? 1.0 : std::nan("");
       return r;
     };
-    if (!s.smd_t.empty()) {
+    auto over_threshold = [&](const std::string& id, const std::string& what, const std::string& label,
+                              const std::vector<double>& time, const std::vector<double>& num,
+                              const std::vector<double>& den) {
       ReportPlot p;
-      p.id = "smd-" + s.name;
-      p.title = s.name + ": screw motion deviation over its threshold (mu_b / epsilon, IV.14-IV.16)";
-      p.y_label = "mu_b / epsilon";
-      p.time = s.smd_t;
-      p.series.push_back({"mu_b / epsilon " + s.name, "", ratio(s.mu_b_series, s.epsilon_series)});
+      p.id = id + "-" + s.name;
+      p.title = s.name + ": " + what;
+      p.y_label = label;
+      p.time = time;
+      p.series.push_back({label + " " + s.name, "", ratio(num, den)});
       p.series.push_back({"threshold", "", one_where(p.series[0].values)});
       d.plots.push_back(std::move(p));
+    };
+    if (!s.smd_t.empty()) {
+      over_threshold("smd", "screw motion deviation over its threshold (mu_b / epsilon, IV.14-IV.16)",
+                     "mu_b / epsilon", s.smd_t, s.mu_b_series, s.epsilon_series);
     }
     if (!s.chi_series.empty()) {
-      ReportPlot p;
-      p.id = "jfd-" + s.name;
-      p.title = s.name + ": joint force deviation over its threshold (chi / xi, IV.2-IV.5)";
-      p.y_label = "chi / xi";
-      p.time = log.t;
-      p.series.push_back({"chi / xi " + s.name, "", ratio(s.chi_series, s.xi_series)});
-      p.series.push_back({"threshold", "", one_where(p.series[0].values)});
-      d.plots.push_back(std::move(p));
+      over_threshold("jfd", "joint force deviation over its threshold (chi / xi, IV.2-IV.5)", "chi / xi", log.t,
+                     s.chi_series, s.xi_series);
     }
     // The run's metric names (docs/experiments.md), for what the log can tell.
     const std::string& nm = s.name;

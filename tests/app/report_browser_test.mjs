@@ -211,17 +211,23 @@ test('the page made no network request and logged no console error', async () =>
   console.log(`screenshots: ${path.join(args.out, 'report.png')}, ${path.join(args.out, 'replay.png')}`);
 });
 
-test('a report with no frames and no plots opens cleanly and says so', async () => {
-  const dir = path.join(args.out, 'minimal');
+// report_demo --MODE into args.out/MODE, opened in a new page that collects its console errors.
+async function open_demo(mode, width, height) {
+  const dir = path.join(args.out, mode);
   fs.rmSync(dir, { recursive: true, force: true });
-  const made = spawnSync(args.demo, ['--minimal', dir], { encoding: 'utf8' });
+  const made = spawnSync(args.demo, [`--${mode}`, dir], { encoding: 'utf8' });
   assert.equal(made.status, 0, made.stderr);
-  const p = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+  const p = await browser.newPage({ viewport: { width, height } });
   const errors = [];
   p.on('console', (msg) => { if (msg.type() === 'error') errors.push(msg.text()); });
   p.on('pageerror', (err) => errors.push(`uncaught: ${err.message}`));
   await p.goto(pathToFileURL(path.join(dir, 'report.html')).href);
   await p.waitForFunction(() => window.tendrilReport && window.tendrilReport.ready, null, { timeout: 20000 });
+  return { p, errors };
+}
+
+test('a report with no frames and no plots opens cleanly and says so', async () => {
+  const { p, errors } = await open_demo('minimal', 1200, 900);
   assert.match(await p.textContent('#viewer'), /no robot shapes/);
   assert.match(await p.textContent('#plots'), /no signals/);
   assert.match(await p.textContent('#results'), /run\.ticks/);
@@ -230,16 +236,7 @@ test('a report with no frames and no plots opens cleanly and says so', async () 
 });
 
 test('a summary page (an experiment) has no replay, draws its plots and shows its rows as a table', async () => {
-  const dir = path.join(args.out, 'summary');
-  fs.rmSync(dir, { recursive: true, force: true });
-  const made = spawnSync(args.demo, ['--summary', dir], { encoding: 'utf8' });
-  assert.equal(made.status, 0, made.stderr);
-  const p = await browser.newPage({ viewport: { width: 1300, height: 1000 } });
-  const errors = [];
-  p.on('console', (msg) => { if (msg.type() === 'error') errors.push(msg.text()); });
-  p.on('pageerror', (err) => errors.push(`uncaught: ${err.message}`));
-  await p.goto(pathToFileURL(path.join(dir, 'report.html')).href);
-  await p.waitForFunction(() => window.tendrilReport && window.tendrilReport.ready, null, { timeout: 20000 });
+  const { p, errors } = await open_demo('summary', 1300, 1000);
   assert.equal(await p.locator('#replay').count(), 0, 'no replay panel');
   assert.equal(await p.locator('#events').count(), 0, 'no empty events panel');
   assert.equal(await p.locator('#plots .plot canvas').count() >= 2, true, 'both plots drawn');

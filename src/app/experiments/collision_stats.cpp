@@ -219,20 +219,22 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   location_by_force.time = by_force.time;
   constexpr double kLatencyStep = 0.01;  // [s]
   constexpr int kLatencyPoints = 151;    // 0 - 1.5 s
-  ReportPlot latency_share;
-  latency_share.id = "latency";
-  latency_share.title = "Single contacts detected within a latency (from the first plant contact)";
-  latency_share.y_label = "share of the valid contacts";
-  latency_share.x_label = "latency [s] (target: median <= 0.6 s)";
-  latency_share.time = grid(kLatencyStep, kLatencyPoints);
   constexpr double kSigmaStep = 0.005;
   constexpr int kSigmaPoints = 101;  // 0 - 0.5 L
-  ReportPlot sigma_share;
-  sigma_share.id = "sigma-error";
-  sigma_share.title = "Single contacts located within an error of sigma";
-  sigma_share.y_label = "share of the valid contacts";
-  sigma_share.x_label = "|sigma estimated - sigma true| / segment length (target: median <= 0.1)";
-  sigma_share.time = grid(kSigmaStep, kSigmaPoints);
+  auto share_plot = [](const char* id, const char* title, const char* x_label, std::vector<double> x) {
+    ReportPlot p;
+    p.id = id;
+    p.title = title;
+    p.y_label = "share of the valid contacts";
+    p.x_label = x_label;
+    p.time = std::move(x);
+    return p;
+  };
+  ReportPlot latency_share = share_plot("latency", "Single contacts detected within a latency (from the first plant contact)",
+                                        "latency [s] (target: median <= 0.6 s)", grid(kLatencyStep, kLatencyPoints));
+  ReportPlot sigma_share = share_plot("sigma-error", "Single contacts located within an error of sigma",
+                                      "|sigma estimated - sigma true| / segment length (target: median <= 0.1)",
+                                      grid(kSigmaStep, kSigmaPoints));
   int disc_single = 0, disc_single_ok = 0, pre_contact_alarms = 0;
   for (int k = 0; k < nseg; ++k) {
     const double L = robot.stage(robot.segment_stages()[static_cast<size_t>(k)]).segment.length;
