@@ -11,6 +11,7 @@
 #include "tendril/kinematics/chain.hpp"
 #include "tendril/math/trajectory.hpp"
 #include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/displacement.hpp"
 #include "tendril/sensing/force_location.hpp"
 #include "tendril/sensing/jfd.hpp"
 #include "tendril/sensing/smd.hpp"
@@ -65,6 +66,25 @@ void sensing_bajo3seg_smd_update(benchmark::State& state) {
   bench::report_allocations(state, testing::allocation_count() - before);
 }
 BENCHMARK(sensing_bajo3seg_smd_update)->Name("sensing.bajo3seg.smd_update");
+
+// One displacement-test update of one segment: the model's end disk, the running mean, the
+// change over the window (displacement.hpp).
+void sensing_bajo3seg_displacement_update(benchmark::State& state) {
+  const model::Robot robot = model::builtin_robot("bajo3seg");
+  const SegmentSamples s = segment2_samples(robot);
+  sensing::DisplacementDrift d(robot.stage(robot.segment_stages()[1]).segment.length, sensing::DisplacementOptions{});
+  const size_t first = 200, last = 600;  // the window full, inside the motion
+  for (size_t i = 0; i < first; ++i) d.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i]);
+  size_t i = first;
+  const std::uint64_t before = testing::allocation_count();
+  for (auto _ : state) {
+    const sensing::DisplacementSample& out = d.update(s.t[i], s.X_BG[i], s.theta[i], s.delta[i]);
+    benchmark::DoNotOptimize(out.d);
+    if (++i == last) i = first;
+  }
+  bench::report_allocations(state, testing::allocation_count() - before);
+}
+BENCHMARK(sensing_bajo3seg_displacement_update)->Name("sensing.bajo3seg.displacement_update");
 
 // One JFD update of the whole robot with the capstan model (9 lines: play states, robot-side
 // forces, IV.2 and the threshold of every segment); J_joint and the model forces precomputed

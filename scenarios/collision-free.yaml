@@ -30,6 +30,9 @@ sensing:
     contact_exclude_free: true
     jfd_onset_fraction: 0.5
     jfd_onset_extrapolate: true
+    # Segment 1's slow contacts, which the SMD misses while it moves slowly (docs/sensing.md,
+    # Slow contacts: the displacement test); not on segments 2 and 3, whose bases move
+    displacement: {segments: [seg1], threshold: 0.5, window_s: 0.75, average: 31, max_travel: 4, window_q: 12}
 checks:
   - {metric: smd.false_alarms, op: "==", limit: 0}
   - {metric: jfd.false_alarms, op: "==", limit: 0}

@@ -2,6 +2,7 @@
 // Algorithm 4; JFD when the log has load cells) and contact location (Algorithm 5) run over a
 // recorded CSV log. Format: docs/analyze.md.
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <ostream>
@@ -39,6 +40,7 @@ struct AnalyzeCollisionOptions {
   bool no_identify = false;       // contacts stay on the segments the detectors fired on
   std::string scenario;  // non-empty: the detector options of this scenario instead of the flags
   std::string out;       // non-empty: write report.html and figures/ there
+  std::string displacement;  // segment names, comma-separated: the displacement test there
 };
 
 Json summary_json(const sensing::SeriesSummary& s) {
@@ -117,7 +119,26 @@ sensing::CollisionOptions scenario_options(const AnalyzeCollisionOptions& o, con
 
 int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
   const model::Robot robot = load_robot_arg(o.robot);
-  const sensing::CollisionOptions opts = o.scenario.empty() ? detector_options(o) : scenario_options(o, robot);
+  sensing::CollisionOptions opts = o.scenario.empty() ? detector_options(o) : scenario_options(o, robot);
+  // --displacement seg1[,seg2]: the end-disk displacement test on those segments.
+  for (size_t begin = 0; !o.displacement.empty();) {
+    const size_t end = o.displacement.find(',', begin);
+    const std::string name = o.displacement.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    const std::vector<int>& segs = robot.segment_stages();
+    int k = -1;
+    std::string names;
+    for (size_t j = 0; j < segs.size(); ++j) {
+      names += (j ? ", " : "") + robot.stage(segs[j]).name;
+      if (robot.stage(segs[j]).name == name) k = static_cast<int>(j);
+    }
+    if (k < 0) throw ArgError("--displacement", "unknown segment '" + name + "' of robot '" + robot.name() + "' (" + names + ")");
+    if (std::find(opts.displacement_segments.begin(), opts.displacement_segments.end(), k) ==
+        opts.displacement_segments.end()) {
+      opts.displacement_segments.push_back(k);
+    }
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
   if (!opts.contact_models.empty() && opts.contact_models.size() != robot.segment_stages().size()) {
     throw ArgError(o.scenario.empty() ? "--contact-model" : "--scenario",
                    "names " + std::to_string(opts.contact_models.size()) + " models, robot '" +
@@ -178,6 +199,7 @@ int run_analyze_collision(Context& ctx, const AnalyzeCollisionOptions& o) {
                               {"detect_time", optional_time(c.collision, c.time)},
                               {"smd_time", optional_time(c.smd_detected, c.smd_time)},
                               {"jfd_time", optional_time(c.jfd_detected, c.jfd_time)},
+                              {"displacement_time", optional_time(c.displacement_detected, c.displacement_time)},
                               {"role", sensing::segment_role_name(c.role)},
                               {"identified_from", seg_name(c.identified ? c.identified_from : -1)},
                               {"contact", contact}});
@@ -286,6 +308,9 @@ void setup_analyze(CLI::App& app, Context& ctx) {
   cmd->add_flag("--no-identify", o->no_identify,
                 "Keep each contact on the segment its detectors fired on: the log's load cells do not move "
                 "it to a more distal segment whose force they carry");
+  cmd->add_option("--displacement", o->displacement,
+                  "Run the end-disk displacement test on these segments too (comma-separated names, e.g. seg1; "
+                  "docs/sensing.md); with --scenario, added to the scenario's");
   cmd->add_option("--out", o->out,
                   "Write a report there: report.html (the robot replayed at the commanded Psi with the "
                   "estimated contacts, the SMD and JFD against their thresholds, the events) and figures/*.svg");

@@ -126,6 +126,13 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.force_location.identify = c.identify_with_load_cells;
   o.force_location.rate_hz = sc.rates.force;  // the load cells reach the detector at the force rate
   o.jfd_onset_extrapolate = c.jfd_onset_extrapolate;
+  o.displacement_segments = c.displacement_segment_index;
+  o.displacement.threshold = c.displacement_threshold;
+  o.displacement.window_s = c.displacement_window_s;
+  o.displacement.average = c.displacement_average;
+  o.displacement.max_travel = c.displacement_max_travel;
+  o.displacement.window_q = c.displacement_window_q;
+  o.displacement.rate_hz = sc.rates.tracker;
   const std::string& r = sc.controller.reaction;
   o.reaction.mode = r == "stop_segments" ? sensing::ReactionMode::kStopConstrained
                     : r == "hold"        ? sensing::ReactionMode::kHoldAll
@@ -264,6 +271,11 @@ void CollisionMonitor::tracker_sample(double t, const VecX& psi_cmd, const VecX&
       last_detect_[i] = t;
     } else if (spec_.rearm_s > 0.0 && det_.smd(s).state().detected && t - last_detect_[i] >= spec_.rearm_s) {
       det_.smd(s).rearm();
+    }
+    // Repeated impacts: the displacement test is rearmed with the SMD, rearm_s after it fired.
+    if (sensing::DisplacementDrift* d = det_.displacement(s);
+        d != nullptr && spec_.rearm_s > 0.0 && d->state().detected && t - d->state().detect_time >= spec_.rearm_s) {
+      d->rearm();
     }
   }
 }

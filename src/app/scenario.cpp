@@ -137,7 +137,8 @@ const std::map<std::string, std::vector<std::string>>& schema_maps() {
         "epsilon_floor", "epsilon_gain", "zeta", "zeta_alpha", "gate_wait_s", "baseline_time", "baseline_cusum_weight", "cusum_drift", "cusum_limit",
         "distal_explains_s", "onset_explains_s", "proximal_onset_keeps_s", "locate_from_onset", "contact_onset_search_s", "contact_onset_search_after_s",
         "jfd_onset_fraction", "jfd_onset_extrapolate", "locate", "contact_model", "contact_exclude_free", "locate_with_load_cells", "identify_with_load_cells", "reaction",
-        "stop_affected", "rearm_s", "jfd"}},
+        "stop_affected", "rearm_s", "jfd", "displacement"}},
+      {"sensing.collision.displacement", {"segments", "threshold", "window_s", "average", "max_travel", "window_q"}},
       {"sensing.collision.jfd",
        {"model", "xi_floor", "friction_fraction", "residual_fraction", "load_cell_noise", "alpha", "window_q"}},
   };
@@ -808,6 +809,33 @@ void read_sensing(const Context& c, const Field& f, const model::Robot& robot, S
       fail(c, *x, "contradicts controller.reaction '" + k.reaction + "' (give it once)");
     }
     k.reaction = r;
+  }
+  if (const auto dsp = cm.optional("displacement")) {
+    const MapReader dm(c, *dsp, allowed_keys("sensing.collision.displacement"));
+    if (const auto x = dm.optional("segments")) {
+      o.displacement_segments.clear();
+      o.displacement_segment_index.clear();
+      const std::vector<int>& stages = robot.segment_stages();
+      std::vector<std::string> names;
+      for (int st : stages) names.push_back(robot.stage(st).name);
+      for (const Field& item : read_list(c, *x, "segment names")) {
+        const std::string name = read_string(c, item);
+        const auto it = std::find(names.begin(), names.end(), name);
+        if (it == names.end()) fail(c, item, "unknown segment '" + name + "' of robot '" + robot.name() + "' (" + join(names) + ")");
+        const int k = static_cast<int>(it - names.begin());
+        if (std::find(o.displacement_segment_index.begin(), o.displacement_segment_index.end(), k) !=
+            o.displacement_segment_index.end()) {
+          fail(c, item, "segment '" + name + "' is given twice");
+        }
+        o.displacement_segments.push_back(name);
+        o.displacement_segment_index.push_back(k);
+      }
+    }
+    if (const auto x = dm.optional("threshold")) o.displacement_threshold = read_length(c, *x, Sign::kPositive);
+    if (const auto x = dm.optional("window_s")) o.displacement_window_s = read_si(c, *x, Sign::kPositive);
+    if (const auto x = dm.optional("average")) o.displacement_average = read_count(c, *x, 1, 1000);
+    if (const auto x = dm.optional("max_travel")) o.displacement_max_travel = read_length(c, *x, Sign::kPositive);
+    if (const auto x = dm.optional("window_q")) o.displacement_window_q = read_count(c, *x, 1, 1000);
   }
   if (const auto j = cm.optional("jfd")) {
     const MapReader jm(c, *j, allowed_keys("sensing.collision.jfd"));
@@ -1787,6 +1815,14 @@ std::string scenario_to_yaml(const Scenario& s) {
   kn(e, "load_cell_noise", cs.jfd_load_cell_noise);
   kn(e, "alpha", cs.jfd_alpha);
   kv(e, "window_q", cs.jfd_window_q);
+  e << YAML::EndMap;
+  e << YAML::Key << "displacement" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "segments" << YAML::Value << YAML::Flow << cs.displacement_segments;
+  kn(e, "threshold", cs.displacement_threshold);
+  kn(e, "window_s", cs.displacement_window_s);
+  kv(e, "average", cs.displacement_average);
+  kn(e, "max_travel", cs.displacement_max_travel);
+  kv(e, "window_q", cs.displacement_window_q);
   e << YAML::EndMap << YAML::EndMap << YAML::EndMap;
 
   const TrajectorySpec& t = s.trajectory;

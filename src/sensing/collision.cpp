@@ -49,6 +49,7 @@ const char* event_kind_name(CollisionEventKind kind) {
     case CollisionEventKind::kIdentified: return "identified";
     case CollisionEventKind::kStop: return "stop";
     case CollisionEventKind::kHoldAll: return "hold-all";
+    case CollisionEventKind::kDisplacementDetected: return "displacement-detected";
   }
   return "?";
 }
@@ -62,6 +63,7 @@ bool CollisionOptions::is_valid(std::string* why) const {
   if (!jfd.is_valid(why)) return false;
   if (!contact.is_valid(why)) return false;
   if (!force_location.is_valid(why)) return false;
+  if (!displacement_segments.empty() && !displacement.is_valid(why)) return false;
   if (!(both_window_s >= 0.0) || !std::isfinite(both_window_s)) {
     return fail("both_window_s: must be >= 0");
   }
@@ -111,6 +113,20 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
     intervals_.push_back(std::min(n, kMaxContactDisks - 1));
     psi_offset_.push_back(st.psi_offset);
   }
+  displacement_of_.assign(segs.size(), -1);
+  for (int k : options_.displacement_segments) {
+    if (k < 0 || k >= static_cast<int>(segs.size())) {
+      throw InputError("collision: displacement_segments: segment index " + std::to_string(k) + " is not a segment of robot '" +
+                       robot.name() + "' (it has " + std::to_string(segs.size()) + ", from 0)");
+    }
+    if (displacement_of_[static_cast<size_t>(k)] >= 0) {
+      throw InputError("collision: displacement_segments: segment index " + std::to_string(k) + " is given twice");
+    }
+    DisplacementOptions d = options_.displacement;
+    d.rate_hz = options_.smd.filter.rate_hz;  // the tracker's rate, as the SMD's
+    displacement_of_[static_cast<size_t>(k)] = static_cast<int>(displacement_.size());
+    displacement_.emplace_back(length_[static_cast<size_t>(k)], d);
+  }
   segments_.resize(segs.size());
   roles_.resize(segs.size(), SegmentRole::kFree);
   jfd_quiet_.resize(segs.size(), 0.0);
@@ -121,6 +137,7 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
 
 void CollisionDetector::reset() {
   for (SegmentSmd& s : smd_) s.reset();
+  for (DisplacementDrift& d : displacement_) d.reset();
   for (BasePoseHistory& b : base_) b.reset();
   jfd_.reset();
   force_locator_.reset();
@@ -158,6 +175,25 @@ void CollisionDetector::update_tracker(double t, const Eigen::Ref<const VecX>& p
     const SmdSample& s = smd_[k].update(t, X_BG, psi[o], psi[o + 1], psi_dot[o], psi_dot[o + 1]);
     base_[k].update(X_MB[k], s.valid ? smd_[k].state().samples - 1 : -1);
     const int ki = static_cast<int>(k);
+    if (const int di = displacement_of_[k]; di >= 0) {
+      const DisplacementSample& ds = displacement_[static_cast<size_t>(di)].update(t, X_BG, psi[o], psi[o + 1]);
+      SegmentCollision& c = segments_[k];
+      if (ds.detected_now) {
+        c.displacement_detected = true;
+        c.displacement_time = t;
+        push_event(t, ki, CollisionEventKind::kDisplacementDetected, ds.d);
+      }
+      if (ds.detected_now && !c.smd_detected) {
+        // The tracker's detection, with the SMD's own evidence of where the deviation began.
+        const SmdState& st = smd_[k].state();
+        c.smd_detected = true;
+        c.smd_time = t;
+        c.smd_window_index = st.window_open ? st.window_start_index : std::max(0L, st.samples - 1);
+        c.smd_onset_index = smd_onset(ki);
+        c.onset_time = st.samples > 0 ? smd_[k].history(c.smd_onset_index).t : t;
+        combine(ki, t);
+      }
+    }
     if (s.detected_now) {
       SegmentCollision& c = segments_[k];
       c.smd_detected = true;
@@ -287,6 +323,16 @@ void CollisionDetector::combine(int k, double t) {
   bool fitted = false;
   if (only_contact(k) && identify_distal(k, t, fired_onset(c), false, fitted)) return;
   try_locate(k, t, false);
+}
+
+const DisplacementDrift* CollisionDetector::displacement(int k) const {
+  const int di = displacement_of_.at(static_cast<size_t>(k));
+  return di < 0 ? nullptr : &displacement_[static_cast<size_t>(di)];
+}
+
+DisplacementDrift* CollisionDetector::displacement(int k) {
+  const int di = displacement_of_.at(static_cast<size_t>(k));
+  return di < 0 ? nullptr : &displacement_[static_cast<size_t>(di)];
 }
 
 long CollisionDetector::smd_onset(int k) const {

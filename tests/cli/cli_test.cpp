@@ -346,6 +346,23 @@ TEST(CliAnalyze, OutWritesAReportOfTheAnalysis) {
   std::remove(log.c_str());
 }
 
+TEST(CliAnalyze, TheDisplacementTestRunsOnTheNamedSegments) {
+  const tendril::model::Robot robot = tendril::model::builtin_robot("bajo3seg");
+  const std::string log = "/tmp/tendril_cli_test_displacement_log.csv";
+  write_load_cell_log(log, 1, 3.0 * robot.stage(robot.segment_stages()[1]).segment.length / 7.0,
+                      tendril::Vec3(0.0, 0.4, 0.3));
+  const Result bad = run_tendril({"analyze", "collision", "bajo3seg", "--log", log, "--displacement", "seg1,seg4"});
+  expect_input_error(bad);
+  EXPECT_NE(bad.err.find("unknown segment 'seg4' of robot 'bajo3seg' (seg1, seg2, seg3) (--displacement)"),
+            std::string::npos)
+      << bad.err;
+  const Result r = run_tendril({"analyze", "collision", "bajo3seg", "--log", log, "--json", "--displacement", "seg1"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json j = parse_json(r);
+  for (const Json& s : j.at("segments")) EXPECT_TRUE(s.contains("displacement_time")) << s.dump();
+  std::remove(log.c_str());
+}
+
 TEST(CliAnalyze, TheLoadCellsPlaceTheContactOnTheSegmentWhoseForceTheyCarry) {
   // The tracker's contact is on segment 2, the load cells' force on segment 3 at 4/7 of it:
   // the contact is placed on segment 3 (identified from segment 2, now affected), unless

@@ -155,6 +155,42 @@ TEST(CollisionTrialOnThePlant, ALightContactOnSegmentThreeIsPlacedThereByTheLoad
   }
 }
 
+// collision-stats' seed 1, segment 1, trial 45: a 150 g contact at 15.6 mm of segment 1 that
+// begins at 3.41 s, while segment 1 moves slowly. Neither the SMD (its threshold grows as
+// 1/|w|) nor the JFD (little leverage on theta) fires; the displacement test does, and
+// Algorithm 5 locates the contact from the SMD's own onset.
+TEST(CollisionTrialOnThePlant, ASlowContactOnSegmentOneIsFoundByTheDisplacementTest) {
+  ExperimentOptions eo;
+  for (const bool displacement : {true, false}) {
+    std::mt19937_64 rng(derive_seed(1, 1 * 1000003 + 45));
+    experiments::CollisionTrialSpec spec;
+    spec.tracker = experiments::tracker_from_overrides(eo, true);
+    spec.tracker.installation_seed = rng();
+    spec.seed = rng();
+    spec.detector = experiments::detector_from_overrides(eo);
+    ASSERT_EQ(spec.detector.displacement_segments, std::vector<int>{0}) << "collision-free's detector";
+    if (!displacement) spec.detector.displacement_segments.clear();
+    experiments::place_single_contact(bajo3seg(), rng, 0, -1.0, 1.5, 3.5, spec, experiments::TrialWindow::kWholeMotion);
+    const experiments::CollisionTrialOutcome o = experiments::run_collision_trial(bajo3seg(), spec);
+    ASSERT_EQ(o.first_touched, 0);
+    ASSERT_GT(o.segments[0].contact_time, 3.3) << "a late contact";
+    const auto& s1 = o.segments[0].detection;
+    for (size_t k = 1; k < o.segments.size(); ++k) EXPECT_FALSE(o.segments[k].detection.collision) << k;
+    if (!displacement) {
+      EXPECT_FALSE(s1.collision) << "the SMD and the JFD alone miss it";
+      continue;
+    }
+    ASSERT_TRUE(s1.collision && s1.displacement_detected);
+    EXPECT_EQ(s1.smd_time, s1.displacement_time) << "the tracker's detection is the displacement test's";
+    EXPECT_GT(s1.time, o.segments[0].contact_time);
+    EXPECT_LT(s1.time - o.segments[0].contact_time, 1.0);
+    EXPECT_EQ(s1.role, sensing::SegmentRole::kContact);
+    ASSERT_TRUE(s1.located && s1.estimate.valid);
+    const double L = bajo3seg().stage(bajo3seg().segment_stages()[0]).segment.length;
+    EXPECT_LE(std::abs(s1.estimate.sigma - o.segments[0].contact_sigma), L / 7.0);
+  }
+}
+
 TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   ExperimentOptions o;
   o.trials = 2;

@@ -263,6 +263,15 @@ struct CollisionSpec {
   /// The JFD's onset extrapolated along its ramp, and the earlier of it and the SMD's as
   /// Algorithm 5's instant (sensing::CollisionOptions::jfd_onset_extrapolate).
   bool jfd_onset_extrapolate = false;
+  /// The end-disk displacement test (sensing::CollisionOptions::displacement_segments) on these
+  /// segments, by name (chain order as written; empty: none), and their 0-based indices.
+  std::vector<std::string> displacement_segments;
+  std::vector<int> displacement_segment_index;
+  double displacement_threshold = 0.5e-3;  ///< [m]
+  double displacement_window_s = 0.75;     ///< [s]
+  int displacement_average = 31;           ///< [samples]
+  double displacement_max_travel = 4e-3;   ///< [m]
+  int displacement_window_q = 12;          ///< [samples]
   bool stop_affected = false;       ///< stop_segments also stops the deflected proximal ones
   /// Clears a latched SMD detection this long after it fired (repeated impacts); 0: latched.
   double rearm_s = 0.0;

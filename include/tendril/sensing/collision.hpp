@@ -41,6 +41,7 @@
 #include "tendril/math/types.hpp"
 #include "tendril/model/robot.hpp"
 #include "tendril/sensing/contact_location.hpp"
+#include "tendril/sensing/displacement.hpp"
 #include "tendril/sensing/force_location.hpp"
 #include "tendril/sensing/jfd.hpp"
 #include "tendril/sensing/reaction.hpp"
@@ -69,10 +70,11 @@ enum class CollisionEventKind {
   kIdentified,      ///< the load cells placed the contact on this segment; value = residual ratio
   kStop,            ///< the reaction stops the segment
   kHoldAll,         ///< the reaction holds the whole robot (segment = -1)
+  kDisplacementDetected,  ///< the displacement test met on a segment; value = its d [m]
 };
 
 /// "smd-detected", "jfd-detected", "collision", "contact", "affected", "whole-arm",
-/// "contact-located", "identified", "stop", "hold-all".
+/// "contact-located", "identified", "stop", "hold-all", "displacement-detected".
 const char* event_kind_name(CollisionEventKind kind);
 
 struct CollisionEvent {
@@ -132,6 +134,14 @@ struct CollisionOptions {
   /// segment. A contact on a segment whose proximal segments yield to it follows kElastic, one
   /// on the distal segment of bajo3seg is told apart better by kAuto (docs/collision-experiments.md).
   std::vector<ContactFrame> contact_models;
+  /// The end-disk displacement test (displacement.hpp) on these segments (0-based, chain order;
+  /// empty: none). Its rate is the SMD filter's. A segment whose test fires before its SMD is
+  /// detected by the tracker then: smd_detected and smd_time say so, with the SMD's own onset
+  /// (the CUSUM's last zero crossing) for the roles and Algorithm 5 (displacement_detected
+  /// tells the two apart). On bajo3seg it runs on segment 1 (collision-free.yaml): on the distal
+  /// segments, whose bases move, free motion reaches its threshold (docs/sensing.md).
+  std::vector<int> displacement_segments;
+  DisplacementOptions displacement;
   bool locate_contacts = true;  ///< run Algorithm 5 on segments classified kContact
   int max_events = 256;         ///< capacity of the event list (later events are counted, not kept)
   bool is_valid(std::string* why) const;
@@ -144,6 +154,10 @@ struct SegmentCollision {
   long smd_window_index = 0;              ///< SMD history sample that opened the window
   long smd_onset_index = 0;               ///< SMD history sample where its CUSUM last left 0
   double onset_time = 0.0;                ///< instant of smd_onset_index [s] (SMD detected)
+  /// The displacement test fired (CollisionOptions::displacement_segments); when it fired before
+  /// the SMD, smd_detected and smd_time are its detection (the tracker's).
+  bool displacement_detected = false;
+  double displacement_time = 0.0;         ///< [s]
   /// Where the JFD's deviation began (JFD detected): the last force sample with
   /// chi <= jfd_onset_fraction xi (extrapolated to chi = 0 with jfd_onset_extrapolate), or the
   /// Q-window's start when that fraction is 0 [s].
@@ -205,6 +219,9 @@ class CollisionDetector {
   int num_segments() const { return static_cast<int>(smd_.size()); }
   const SegmentSmd& smd(int k) const { return smd_[static_cast<size_t>(k)]; }
   SegmentSmd& smd(int k) { return smd_[static_cast<size_t>(k)]; }
+  /// Segment k's displacement test; nullptr where it does not run.
+  const DisplacementDrift* displacement(int k) const;
+  DisplacementDrift* displacement(int k);
   const JfdDetector& jfd() const { return jfd_; }
   /// For rearming a segment's JFD (repeated impacts); the segment's combined state stays.
   JfdDetector& jfd() { return jfd_; }
@@ -237,6 +254,8 @@ class CollisionDetector {
   const model::Robot* robot_;
   Options options_;
   std::vector<SegmentSmd> smd_;
+  std::vector<DisplacementDrift> displacement_;  // one per entry of displacement_segments
+  std::vector<int> displacement_of_;             // per segment: index into displacement_, or -1
   std::vector<double> length_;
   std::vector<int> intervals_;
   std::vector<int> psi_offset_;

@@ -63,15 +63,17 @@ std::string detections_text(const model::Robot& robot, const CollisionTrialOutco
 }
 
 // Which detectors fired on each segment, and where the load cells placed a contact:
-// "seg1:smd seg2:smd:jfd seg3:load-cells".
+// "seg1:smd seg2:smd:jfd seg3:load-cells", "seg1:disp" (the displacement test, before any SMD).
 std::string detected_by_text(const model::Robot& robot, const CollisionTrialOutcome& o) {
   std::string s;
   for (size_t k = 0; k < o.segments.size(); ++k) {
     const sensing::SegmentCollision& d = o.segments[k].detection;
     if (!d.smd_detected && !d.jfd_detected && !d.identified) continue;
     if (!s.empty()) s += ' ';
-    s += robot.stage(robot.segment_stages()[k]).name + (d.smd_detected ? ":smd" : "") + (d.jfd_detected ? ":jfd" : "") +
-         (d.identified ? ":load-cells" : "");
+    // The tracker's detection is the displacement test's until the SMD fires itself.
+    const bool smd = d.smd_detected && !(d.displacement_detected && d.smd_time == d.displacement_time);
+    s += robot.stage(robot.segment_stages()[k]).name + (smd ? ":smd" : "") + (d.displacement_detected ? ":disp" : "") +
+         (d.jfd_detected ? ":jfd" : "") + (d.identified ? ":load-cells" : "");
   }
   return s.empty() ? "none" : s;
 }
