@@ -981,6 +981,9 @@ const std::map<std::string, std::string>& bad_cases() {
       {"contact_models_count.yaml",
        "contact_models_count.yaml:5: sensing.collision.contact_model: has 2 contact models, robot 'bajo3seg' has "
        "3 segments: give one per segment, or one for all"},
+      {"displacement_unknown_segment.yaml",
+       "displacement_unknown_segment.yaml:5: sensing.collision.displacement.segments[1]: unknown segment 'seg4' of robot "
+       "'bajo3seg' (seg1, seg2, seg3)"},
       {"duplicate_key.yaml",
        "duplicate_key.yaml:4: duration: duplicate key (first given at line 2)"},
       {"dropout_probability.yaml",

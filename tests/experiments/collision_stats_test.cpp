@@ -249,7 +249,7 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   EXPECT_EQ(r.plots[3].id, "detection-by-force");
   EXPECT_EQ(r.plots[4].id, "location-by-force");
   for (const ReportPlot& p : r.plots) {
-    EXPECT_EQ(p.series.size(), p.id == "free-motion-margin" ? 4u : 3u) << p.id;
+    EXPECT_EQ(p.series.size(), p.id == "free-motion-margin" ? 5u : 3u) << p.id;
     for (const ReportSeries& q : p.series) EXPECT_EQ(p.time.size(), q.values.size()) << p.id << " " << q.name;
   }
   // Free motion: each statistic sorted, ending at its largest value (the metric), against 1.
@@ -259,7 +259,9 @@ TEST(CollisionStatsExperiment, SmallRunHasNoFalseAlarmAndReportsEveryMetric) {
   EXPECT_EQ(margin.series[1].values.back(), metric(r, "free.max_cusum") / h);
   EXPECT_EQ(margin.series[2].values.back(), metric(r, "free.max_jfd_over_xi"));
   EXPECT_TRUE(std::is_sorted(margin.series[0].values.begin(), margin.series[0].values.end()));
-  EXPECT_EQ(margin.series[3].values, std::vector<double>(margin.time.size(), 1.0));
+  EXPECT_EQ(margin.series[3].values.back(), metric(r, "free.max_displacement_over_threshold"));
+  EXPECT_LT(metric(r, "free.max_displacement_over_threshold"), 1.0);
+  EXPECT_EQ(margin.series[4].values, std::vector<double>(margin.time.size(), 1.0));
   // The shares of contacts found within a latency and located within an error: rising from 0 to
   // the detection rate (every latency here is under the plot's 1.5 s) and to at most the located rate.
   for (size_t k = 0; k < 3; ++k) {

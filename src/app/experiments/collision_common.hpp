@@ -47,6 +47,8 @@ struct CollisionTrialOutcome {
     double max_ratio = 0.0;       ///< largest mu_b / epsilon over the enabled samples
     double max_cusum = 0.0;       ///< largest CUSUM S of the SMD
     double max_jfd_ratio = 0.0;   ///< largest chi / xi of the JFD (when it is fed)
+    /// Largest d / threshold of the displacement test where it was tested (NaN where it does not run).
+    double max_displacement_ratio = std::numeric_limits<double>::quiet_NaN();
   };
   std::vector<Segment> segments;
   std::vector<sensing::CollisionEvent> events;

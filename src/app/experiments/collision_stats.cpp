@@ -141,7 +141,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     row.add("first_failure_s", o.first_failure_time);
   };
   double max_ratio = 0.0, max_cusum = 0.0, max_jfd_ratio = 0.0;
-  std::vector<double> free_ratio, free_cusum, free_jfd;  // each free trial's largest, over its alarm level
+  std::vector<double> free_ratio, free_cusum, free_jfd, free_disp;  // each free trial's largest, over its alarm level
+  double max_disp_ratio = kNaN;
   for (int i = 0; i < n; ++i) {
     progress("free-motion", i);
     std::mt19937_64 rng(derive_seed(options.seed, static_cast<std::uint64_t>(i)));
@@ -151,9 +152,10 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     spec.t_end = spec.duration + 0.5;
     const CollisionTrialOutcome o = run_collision_trial(robot, spec);
     bool fp = false;
-    double ratio = 0.0, cusum = 0.0, jfd_ratio = 0.0;
+    double ratio = 0.0, cusum = 0.0, jfd_ratio = 0.0, disp = kNaN;
     for (const auto& s : o.segments) {
       fp = fp || s.detection.collision;
+      if (!std::isnan(s.max_displacement_ratio)) disp = std::isnan(disp) ? s.max_displacement_ratio : std::max(disp, s.max_displacement_ratio);
       ratio = std::max(ratio, s.max_ratio);
       cusum = std::max(cusum, s.max_cusum);
       jfd_ratio = std::max(jfd_ratio, s.max_jfd_ratio);
@@ -165,6 +167,10 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     free_ratio.push_back(ratio);
     if (detector.smd.cusum_limit > 0.0) free_cusum.push_back(cusum / detector.smd.cusum_limit);
     free_jfd.push_back(jfd_ratio);
+    if (!std::isnan(disp)) {
+      free_disp.push_back(disp);
+      max_disp_ratio = std::isnan(max_disp_ratio) ? disp : std::max(max_disp_ratio, disp);
+    }
     ExperimentRow row;
     row.add("kind", "free")
         .add("trial", static_cast<double>(i))
@@ -172,6 +178,7 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
         .add("max_mu_over_epsilon", ratio)
         .add("max_cusum", cusum)
         .add("max_jfd_over_xi", jfd_ratio);
+    if (!std::isnan(disp)) row.add("max_displacement_over_threshold", disp);
     note_plant(o, row);
     res.rows.push_back(row);
   }
@@ -180,6 +187,8 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
   res.metrics["free.max_cusum"] = max_cusum;
   res.metrics["free.max_jfd_over_xi"] =
       detector.combination != sensing::DetectorCombination::kSmd ? max_jfd_ratio : kNaN;
+  // The displacement test's largest d / threshold (NaN when it runs on no segment).
+  res.metrics["free.max_displacement_over_threshold"] = max_disp_ratio;
   if (n > 0) {
     // How close free motion comes to an alarm: 1 is each statistic's threshold.
     ReportPlot margin;
@@ -196,6 +205,9 @@ ExperimentResult run_collision_stats(const ExperimentOptions& options) {
     if (!free_cusum.empty()) margin.series.push_back({"SMD CUSUM S / h", "", sorted(free_cusum)});
     if (detector.combination != sensing::DetectorCombination::kSmd) {
       margin.series.push_back({"JFD chi / xi", "", sorted(free_jfd)});
+    }
+    if (free_disp.size() == static_cast<size_t>(n)) {
+      margin.series.push_back({"displacement d / threshold", "", sorted(free_disp)});
     }
     margin.series.push_back({"threshold", "", std::vector<double>(static_cast<size_t>(n), 1.0)});
     res.plots.push_back(std::move(margin));
