@@ -123,7 +123,9 @@ CollisionDetector::CollisionDetector(const model::Robot& robot, const Options& o
       throw InputError("collision: displacement_segments: segment index " + std::to_string(k) + " is given twice");
     }
     DisplacementOptions d = options_.displacement;
-    d.rate_hz = options_.smd.filter.rate_hz;  // the tracker's rate, as the SMD's
+    d.rate_hz = options_.smd.filter.rate_hz;  // the tracker's rate and white noise, as the SMD's
+    d.jitter_position = options_.smd.tracker.jitter_position;
+    d.jitter_angle = options_.smd.tracker.jitter_angle;
     displacement_of_[static_cast<size_t>(k)] = static_cast<int>(displacement_.size());
     displacement_.emplace_back(length_[static_cast<size_t>(k)], d);
   }

@@ -20,13 +20,25 @@ bool DisplacementOptions::is_valid(std::string* why) const {
   if (window_q < 1) return fail("displacement.window_q: must be at least 1 sample");
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return fail("displacement.rate_hz: must be positive [Hz]");
   if (window_s * rate_hz > 100000.0) return fail("displacement.window_s: at most 100000 samples of the tracker");
+  if (!(jitter_position >= 0.0) || !(jitter_angle >= 0.0) || !(jitter_gain >= 0.0) || !std::isfinite(jitter_position) ||
+      !std::isfinite(jitter_angle) || !std::isfinite(jitter_gain)) {
+    return fail("displacement.jitter_position, jitter_angle, jitter_gain: must be >= 0");
+  }
   return true;
+}
+
+double DisplacementOptions::effective_threshold(double length) const {
+  const double per_axis = std::sqrt(2.0 / 3.0 * (jitter_position * jitter_position +
+                                                 jitter_angle * length * jitter_angle * length));
+  const double sigma_d = per_axis * std::sqrt(2.0 / static_cast<double>(average));
+  return std::max(threshold, jitter_gain * sigma_d);
 }
 
 DisplacementDrift::DisplacementDrift(double length, const Options& options) : length_(length), options_(options) {
   std::string why;
   if (!options_.is_valid(&why)) throw InputError(why);
   window_ = std::max(1, static_cast<int>(std::lround(options_.window_s * options_.rate_hz)));
+  threshold_ = options_.effective_threshold(length_);
   state_.raw.assign(static_cast<size_t>(options_.average), Vec3::Zero());
   // window_ + 1 entries: the newest and the one window_s before it.
   state_.mean.assign(static_cast<size_t>(window_ + 1), Vec3::Zero());
@@ -73,7 +85,7 @@ const DisplacementSample& DisplacementDrift::update(double t, const Pose& X_BG, 
     out.d = (s.mean[now] - s.mean[then]).norm();
     out.travel = (s.model[now] - s.model[then]).norm();
     out.tested = out.travel < options_.max_travel;
-    out.above = out.tested && out.d > options_.threshold;
+    out.above = out.tested && out.d > threshold_;
   }
   if (out.above) {
     if (s.counter == 0) s.first_above = t;

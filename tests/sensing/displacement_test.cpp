@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kL = 0.05;
 constexpr double kRate = 125.0;
+constexpr double kPi = 3.14159265358979323846;
 
 DisplacementOptions options() {
   DisplacementOptions o;
@@ -89,6 +90,21 @@ TEST(DisplacementDrift, UpdatesAllocateNothingAndResetStartsOver) {
   d.reset();
   EXPECT_EQ(d.state().samples, 0);
   EXPECT_EQ(d.state().raw.size(), 31u) << "the rings keep their size";
+}
+
+TEST(DisplacementDrift, TheThresholdGrowsWithTheTrackersWhiteJitter) {
+  DisplacementOptions o = options();
+  o.jitter_position = 0.3e-3;
+  o.jitter_angle = 0.1 * kPi / 180.0;
+  // sigma_d = sqrt(2/3 (0.3^2 + (1.745e-3 x 50)^2)) mm x sqrt(2/31) = 0.0648 mm: 7.5 sigma_d is
+  // under the floor.
+  EXPECT_EQ(o.effective_threshold(kL), o.threshold);
+  o.jitter_position = 1.4e-3;
+  o.jitter_angle = 0.5 * kPi / 180.0;
+  const double per_axis = std::sqrt(2.0 / 3.0 * (1.4e-3 * 1.4e-3 + std::pow(0.5 * kPi / 180.0 * kL, 2)));
+  EXPECT_NEAR(o.effective_threshold(kL), 7.5 * per_axis * std::sqrt(2.0 / 31.0), 1e-15);
+  EXPECT_NEAR(o.effective_threshold(kL), 2.28e-3, 0.01e-3);
+  EXPECT_EQ(DisplacementDrift(kL, o).threshold(), o.effective_threshold(kL));
 }
 
 TEST(DisplacementDrift, BadOptionsNameTheField) {

@@ -12,7 +12,12 @@
 // error cancel, a blocked point of the segment does not. d is tested only where the model's end
 // disk moved less than max_travel during the window (in faster motion the model's own error
 // changes more, and the SMD sees the contact); d > threshold for window_q consecutive samples
-// is a detection, latched until rearm().
+// is a detection, latched until rearm(). The threshold is at least jitter_gain times the RMS of
+// d's per-axis noise from the tracker's white jitter (jitter_position, jitter_angle per sensor,
+// 3-D RMS): sigma_d = sqrt(2/3 (j_p^2 + (j_a L)^2)) sqrt(2 / average), the relative pose of two
+// sensors averaged over `average` samples, twice. With the default tracker (0.3 mm, 0.1 deg) that
+// is 0.065 mm, and 7.5 sigma_d = 0.49 mm is under the 0.5 mm floor; with 1.4 mm / 0.5 deg of white
+// jitter it is 2.3 mm.
 
 #include <string>
 #include <vector>
@@ -28,7 +33,12 @@ struct DisplacementOptions {
   double max_travel = 4e-3;   ///< [m] the model's end-disk travel in the window above which d is not tested
   int window_q = 12;          ///< consecutive samples above threshold
   double rate_hz = 125.0;     ///< tracker rate: sizes the window's ring
+  double jitter_position = 0.0;  ///< the tracker's white position noise per sensor, 3-D RMS [m]
+  double jitter_angle = 0.0;     ///< its white angular noise per sensor, 3-D RMS [rad]
+  double jitter_gain = 7.5;      ///< the threshold is at least this many sigma_d of that noise
   bool is_valid(std::string* why) const;
+  /// max(threshold, jitter_gain sigma_d) for a segment of this length [m].
+  double effective_threshold(double length) const;
 };
 
 struct DisplacementSample {
@@ -70,9 +80,12 @@ class DisplacementDrift {
   void reset();
   const Options& options() const { return options_; }
   const State& state() const { return state_; }
+  /// The threshold d is tested against (Options::effective_threshold) [m].
+  double threshold() const { return threshold_; }
 
  private:
   double length_;
+  double threshold_ = 0.0;
   Options options_;
   int window_ = 1;  // ring entries spanning window_s
   State state_;

@@ -425,7 +425,7 @@ CollisionTrialOutcome run_collision_trial(const model::Robot& robot, const Colli
       if (const sensing::DisplacementDrift* d = det.displacement(s)) {
         double& r = out.segments[static_cast<size_t>(s)].max_displacement_ratio;
         const sensing::DisplacementSample& ds = d->state().last;
-        const double v = ds.tested ? ds.d / d->options().threshold : 0.0;
+        const double v = ds.tested ? ds.d / d->threshold() : 0.0;
         r = std::isnan(r) ? v : std::max(r, v);
       }
     }
