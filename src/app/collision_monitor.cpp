@@ -131,8 +131,7 @@ sensing::CollisionOptions collision_options(const Scenario& sc) {
   o.displacement.window_s = c.displacement_window_s;
   o.displacement.average = c.displacement_average;
   o.displacement.max_travel = c.displacement_max_travel;
-  o.displacement.window_q = c.displacement_window_q;
-  o.displacement.rate_hz = sc.rates.tracker;
+  o.displacement.window_q = c.displacement_window_q;  // its rate and jitter: the SMD's (CollisionDetector)
   const std::string& r = sc.controller.reaction;
   o.reaction.mode = r == "stop_segments" ? sensing::ReactionMode::kStopConstrained
                     : r == "hold"        ? sensing::ReactionMode::kHoldAll

@@ -43,17 +43,18 @@ DisplacementDrift::DisplacementDrift(double length, const Options& options) : le
   // window_ + 1 entries: the newest and the one window_s before it.
   state_.mean.assign(static_cast<size_t>(window_ + 1), Vec3::Zero());
   state_.model.assign(static_cast<size_t>(window_ + 1), Vec3::Zero());
-  state_.time.assign(static_cast<size_t>(window_ + 1), 0.0);
 }
 
 void DisplacementDrift::reset() {
-  State fresh;
-  fresh.raw.swap(state_.raw);
-  fresh.mean.swap(state_.mean);
-  fresh.model.swap(state_.model);
-  fresh.time.swap(state_.time);
-  std::fill(fresh.raw.begin(), fresh.raw.end(), Vec3::Zero());
-  state_ = std::move(fresh);
+  // The rings keep their size; mean and model are written before they are read again.
+  State& s = state_;
+  std::fill(s.raw.begin(), s.raw.end(), Vec3::Zero());
+  s.raw_sum = Vec3::Zero();
+  s.samples = 0;
+  s.counter = 0;
+  s.detected = false;
+  s.detect_time = 0.0;
+  s.last = DisplacementSample{};
 }
 
 void DisplacementDrift::rearm() {
@@ -74,7 +75,6 @@ const DisplacementSample& DisplacementDrift::update(double t, const Pose& X_BG, 
   const auto now = static_cast<size_t>(s.samples % W);
   s.mean[now] = s.raw_sum / static_cast<double>(n_avg);
   s.model[now] = p_model;
-  s.time[now] = t;
   ++s.samples;
   DisplacementSample& out = s.last;
   out = DisplacementSample{};
@@ -88,7 +88,6 @@ const DisplacementSample& DisplacementDrift::update(double t, const Pose& X_BG, 
     out.above = out.tested && out.d > threshold_;
   }
   if (out.above) {
-    if (s.counter == 0) s.first_above = t;
     ++s.counter;
     if (!s.detected && s.counter >= options_.window_q) {
       s.detected = true;

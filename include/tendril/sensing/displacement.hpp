@@ -54,11 +54,9 @@ struct DisplacementSample {
 struct DisplacementState {
   std::vector<Vec3> raw;                 ///< ring of p_BG - p_BG,model (average entries)
   std::vector<Vec3> mean, model;         ///< rings of e and p_BG,model (window entries)
-  std::vector<double> time;              ///< ring of their instants
   Vec3 raw_sum = Vec3::Zero();
   long samples = 0;
-  int counter = 0;
-  double first_above = 0.0;              ///< first sample of the current run above threshold [s]
+  int counter = 0;                       ///< consecutive samples above the threshold
   bool detected = false;                 ///< latched until rearm()
   double detect_time = 0.0;
   DisplacementSample last;
